@@ -1,0 +1,28 @@
+# The README's commands. Each does all set-up it needs from a fresh clone.
+SHELL := /bin/bash
+ENV := source tools/env.sh &&
+# A DDS domain of its own per test session (ROS_DOMAIN_ID 1..100), loopback only.
+TEST_DOMAIN ?= $(shell echo $$(( ($$$$ % 100) + 1 )))
+PYTEST_ARGS ?=
+
+.PHONY: setup demo test reproduce bench clean
+
+setup:
+	@bash tools/setup.sh
+
+demo: setup
+	@$(ENV) python tools/demo.py
+
+test: setup
+	@$(ENV) export ROS_DOMAIN_ID=$(TEST_DOMAIN) ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST && \
+	  echo "[test] ROS_DOMAIN_ID=$$ROS_DOMAIN_ID" && \
+	  python -m pytest -c pytest.ini $(PYTEST_ARGS)
+
+reproduce: setup
+	@$(ENV) python tools/reproduce.py
+
+bench: setup
+	@$(ENV) python tools/bench_plant && python tools/bench_engine
+
+clean:
+	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log ros2_ws/.build-stamp .cache

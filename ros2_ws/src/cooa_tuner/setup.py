@@ -1,0 +1,33 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "cooa_tuner"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    package_data={package_name: ["config/*.yaml"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/config", glob(package_name + "/config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="manipulator developers",
+    maintainer_email="dev@example.com",
+    description="Coot optimization algorithm, the batch episode engine, the episode service, tuning, evaluation, MCAP recording, replay and the report.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "tune = cooa_tuner.tune:main",
+            "episode_server = cooa_tuner.episode_server:main",
+            "evaluate = cooa_tuner.evaluate:main",
+            "record = cooa_tuner.record:main",
+            "replay = cooa_tuner.replay:main",
+            "report = cooa_tuner.report:main",
+        ],
+    },
+)

@@ -1,0 +1,18 @@
+cmake_minimum_required(VERSION 3.8)
+project(manipulator_interfaces)
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(builtin_interfaces REQUIRED)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/PlantTiming.msg"
+  "msg/EpisodeMetrics.msg"
+  "msg/TuningProgress.msg"
+  "srv/ResetArm.srv"
+  "srv/EvaluateBatch.srv"
+  DEPENDENCIES builtin_interfaces
+)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()

@@ -1,0 +1,148 @@
+"""Named test scenarios of the paper (section 6), loaded from YAML and validated.
+
+A scenario fixes what the plant does, all from the same reference trajectory: the initial state, an
+optional external disturbance torque, the plant's link-3 mass factor (the controller's nominal model
+never changes), the episode length and the step. The built-in set is ``config/scenarios.yaml`` of this
+package:
+
+==================  ========================  ============  ==========  =================
+name                start (rad)               disturbance   link-3 m    paper
+==================  ========================  ============  ==========  =================
+train_ic1           (-0.15, -0.85, -1.15)     --            x1          Table 3 (training)
+train_ic2           (0.15, -0.55, -0.85)      --            x1          Table 3 (training)
+nominal             (0, -0.7, -1)             --            x1          reference start
+initial_condition   (0.2, -0.5, -0.8)         --            x1          Table 5
+disturbance         (0, -0.7, -1)             sin(100 t)    x1          Table 6
+mass_change         (0, -0.7, -1)             --            x1.1        Table 7
+all                 (0.2, -0.5, -0.8)         sin(100 t)    x1.1        Table 8
+==================  ========================  ============  ==========  =================
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from .dynamics import DEFAULT_DT, DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, ArmParams
+from .trajectories import Trajectory, load_trajectory
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """``amplitude * sin(omega * t)`` N m on every joint for ``start <= t <= end``."""
+
+    amplitude: float = 0.0
+    omega: float = 100.0
+    start: float = 2.0
+    end: float = 6.0
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.amplitude, self.omega, self.start, self.end], dtype=np.float64)
+
+    @classmethod
+    def from_value(cls, v, source="disturbance") -> "Disturbance":
+        """``none`` / ``null`` / ``false``, ``paper`` (sin(100 t) N m for 2 <= t <= 6 s), or a mapping."""
+        if v in (None, False, "none", ""):
+            return cls(amplitude=0.0)
+        if v in ("paper", "sin100", True):
+            return cls(amplitude=1.0)
+        if isinstance(v, dict):
+            extra = set(v) - {"amplitude", "omega", "start", "end"}
+            if extra:
+                raise ValueError(f"{source}: unknown field(s) {sorted(extra)}")
+            d = cls(**{k: float(x) for k, x in v.items()})
+            if not all(math.isfinite(x) for x in (d.amplitude, d.omega, d.start, d.end)) or d.end < d.start:
+                raise ValueError(f"{source}: values must be finite with start <= end, got {v}")
+            return d
+        raise ValueError(f"{source}: expected 'none', 'paper' or a mapping, got {v!r}")
+
+
+@dataclass
+class Scenario:
+    name: str
+    initial_position: tuple
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    payload_scale: float = 1.0
+    trajectory: object = "default"
+    duration: float = 10.0
+    dt: float = DEFAULT_DT
+    torque_limit: float = DEFAULT_TORQUE_LIMIT
+    max_velocity: float = DEFAULT_MAX_VELOCITY
+    paper_table: str = ""
+
+    def __post_init__(self):
+        q0 = np.asarray(self.initial_position, dtype=np.float64).reshape(-1)
+        if q0.shape != (3,) or not np.all(np.isfinite(q0)):
+            raise ValueError(f"scenario '{self.name}': 'initial_position' must be 3 finite angles, "
+                             f"got {self.initial_position!r}")
+        self.initial_position = tuple(q0.tolist())
+        for key in ("payload_scale", "duration", "dt", "torque_limit", "max_velocity"):
+            v = float(getattr(self, key))
+            if not math.isfinite(v) or v <= 0:
+                raise ValueError(f"scenario '{self.name}': '{key}' must be a finite number > 0, got {v}")
+            setattr(self, key, v)
+        if not isinstance(self.disturbance, Disturbance):
+            self.disturbance = Disturbance.from_value(self.disturbance, f"scenario '{self.name}': disturbance")
+        if not isinstance(self.trajectory, Trajectory):
+            self.trajectory = load_trajectory(self.trajectory)
+
+    @property
+    def n_steps(self) -> int:
+        return int(round(self.duration / self.dt))
+
+    def initial_state(self) -> np.ndarray:
+        return np.array([*self.initial_position, 0.0, 0.0, 0.0])
+
+    def plant_arm(self, nominal: ArmParams) -> ArmParams:
+        return nominal.with_payload_scale(self.payload_scale)
+
+
+_FIELDS = {"initial_position", "disturbance", "payload_scale", "trajectory", "duration", "dt",
+           "torque_limit", "max_velocity", "paper_table"}
+
+
+def load_scenarios(path=None) -> dict:
+    """All scenarios of a YAML file (default: the built-in set), as ``{name: Scenario}``."""
+    import yaml
+
+    if path is None:
+        text = resources.files("manipulator_sim").joinpath("config/scenarios.yaml").read_text()
+        source = "built-in scenarios.yaml"
+    else:
+        p = Path(path)
+        if not p.is_file():
+            raise ValueError(f"scenarios file '{path}' does not exist")
+        text, source = p.read_text(), f"scenarios file '{path}'"
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{source} is not valid YAML: {exc}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("scenarios"), dict):
+        raise ValueError(f"{source}: expected a top-level 'scenarios:' mapping")
+    out = {}
+    for name, spec in data["scenarios"].items():
+        if not isinstance(spec, dict):
+            raise ValueError(f"{source}: scenario '{name}' must be a mapping")
+        extra = set(spec) - _FIELDS
+        if extra:
+            raise ValueError(f"{source}: scenario '{name}' has unknown field(s) {sorted(extra)}")
+        out[name] = Scenario(name=name, **spec)
+    return out
+
+
+def get_scenarios(names, path=None) -> list:
+    """The named scenarios, in order; an unknown name raises ``ValueError`` listing the known ones."""
+    table = load_scenarios(path)
+    if isinstance(names, str):
+        names = [names]
+    unknown = [n for n in names if n not in table]
+    if unknown:
+        raise ValueError(f"unknown scenario(s) {unknown} (known: {', '.join(table)})")
+    return [table[n] for n in names]
+
+
+TRAINING_SCENARIOS = ("train_ic1", "train_ic2")
+ROBUSTNESS_SCENARIOS = ("initial_condition", "disturbance", "mass_change", "all")

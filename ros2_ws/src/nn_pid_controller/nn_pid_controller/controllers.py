@@ -1,0 +1,188 @@
+"""The controller registry: names, parameter vectors with bounds, state sizes, and the compiled step.
+
+Every controller acts per joint n = 1..3 with its own parameter set (``shared/notes/paper-notes.md``).
+A controller is described by a :class:`ControllerSpec`; its step function has the form
+
+    v = step(p, s, e, h)      # p: this joint's parameters, s: this joint's state (updated in place)
+
+and :func:`controller_step` dispatches on the integer id for all three joints. That step is the only
+implementation: the controller node calls it once per message, the batch engine inside its compiled
+loop. Parameters and state travel as (3, P_MAX) and (3, S_MAX) float64 arrays (rows = joints; unused
+trailing entries are ignored), so one compiled kernel serves every controller.
+
+The flat parameter vector that COOA tunes is joint-major: ``[joint1 params..., joint2 ..., joint3 ...]``
+with names ``joint1.kp`` etc. (:meth:`ControllerSpec.full_names`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from . import networks
+
+JOINTS = ("joint1", "joint2", "joint3")
+
+# ----------------------------------------------------------------------------------------------
+# Baseline: PID on the feedback-linearized loop, as a practitioner would (control_toolbox style):
+# V = p e + i_term + d de/dt, i_term = i * integral(e) clamped to +/- i_clamp (anti-windup by
+# clamping: the integral stops growing while clamped), de/dt by backward difference with the
+# previous error initialized to the first error (no derivative kick at t = 0).
+# ----------------------------------------------------------------------------------------------
+PID_PARAMS = ("p", "i", "d", "i_clamp")
+# Bounds: the loop is e'' = -V, so V = p e + d e' gives e'' + d e' + p e = 0 with natural frequency
+# sqrt(p) and damping d / (2 sqrt(p)). p in [0, 2500] covers bandwidths up to 50 rad/s, far below the
+# 1 kHz sampling (6283 rad/s), and d in [0, 200] includes critical damping (d = 2 sqrt(p) <= 100) and
+# over-damping; i in [0, 5000] admits integral action up to the order of p * sqrt(p) / 10.
+PID_BOUNDS = {"p": (0.0, 2500.0), "i": (0.0, 5000.0), "d": (0.0, 200.0), "i_clamp": (0.0, 100.0)}
+PID_STATE = 3  # integral, previous error, initialized flag
+
+
+@njit(cache=True)
+def pid_step(p, s, e, h):
+    kp, ki, kd, i_clamp = p[0], p[1], p[2], p[3]
+    if s[2] == 0.0:
+        s[1] = e
+        s[2] = 1.0
+    integral = s[0] + h * e
+    i_term = ki * integral
+    if i_term > i_clamp:
+        i_term = i_clamp
+        integral = s[0]
+    elif i_term < -i_clamp:
+        i_term = -i_clamp
+        integral = s[0]
+    s[0] = integral
+    de = (e - s[1]) / h
+    s[1] = e
+    return kp * e + i_term + kd * de
+
+
+# ----------------------------------------------------------------------------------------------
+# Registry
+# ----------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """A controller: its name, integer id, per-joint parameter names and bounds, state size."""
+
+    name: str
+    cid: int
+    param_names: tuple
+    default_bounds: dict
+    n_state: int
+    equations: str
+    description: str
+
+    @property
+    def n_params(self) -> int:
+        """Parameters per joint."""
+        return len(self.param_names)
+
+    @property
+    def dim(self) -> int:
+        """Length of the flat parameter vector (all three joints)."""
+        return 3 * self.n_params
+
+    def full_names(self) -> list:
+        return [f"{j}.{n}" for j in JOINTS for n in self.param_names]
+
+    def bounds(self, overrides: dict | None = None) -> np.ndarray:
+        """(dim, 2) array of [lower, upper], joint-major; ``overrides`` maps a parameter name (all
+        joints) or ``jointN.name`` (one joint) to ``[lower, upper]``."""
+        per = np.array([self.default_bounds[n] for n in self.param_names], dtype=np.float64)
+        b = np.tile(per, (3, 1))
+        for key, val in (overrides or {}).items():
+            names = self.full_names()
+            if key in self.param_names:
+                idx = [i for i, n in enumerate(names) if n.split(".", 1)[1] == key]
+            elif key in names:
+                idx = [names.index(key)]
+            else:
+                raise ValueError(f"bounds for controller '{self.name}': unknown parameter '{key}' "
+                                 f"(known: {', '.join(self.param_names)}, or jointN.<name>)")
+            lo, hi = _pair(val, key)
+            b[idx] = (lo, hi)
+        return b
+
+    def pack(self, x) -> np.ndarray:
+        """Flat parameter vector (dim,) -> the (3, P_MAX) array the compiled step takes."""
+        x = check_vector(self, x)
+        out = np.zeros((3, P_MAX))
+        out[:, : self.n_params] = x.reshape(3, self.n_params)
+        return out
+
+    def init_state(self) -> np.ndarray:
+        """The (3, S_MAX) initial state (all zeros: the paper's networks start at rest)."""
+        return np.zeros((3, S_MAX))
+
+
+def _pair(val, key):
+    try:
+        lo, hi = (float(v) for v in val)
+    except (TypeError, ValueError):
+        raise ValueError(f"bounds of '{key}' must be [lower, upper], got {val!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+        raise ValueError(f"bounds of '{key}' must be finite with lower <= upper, got {val!r}")
+    return lo, hi
+
+
+def check_vector(spec: ControllerSpec, x) -> np.ndarray:
+    """Validate a flat parameter vector: right length, finite. Returns it as float64."""
+    try:
+        a = np.asarray(x, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f"parameters of '{spec.name}' must be numbers") from None
+    if a.size != spec.dim:
+        raise ValueError(f"controller '{spec.name}' takes {spec.dim} parameters "
+                         f"({spec.n_params} per joint x 3), got {a.size}")
+    bad = np.flatnonzero(~np.isfinite(a))
+    if bad.size:
+        names = spec.full_names()
+        raise ValueError(f"parameters of '{spec.name}' must be finite: "
+                         + ", ".join(f"{names[i]}={a[i]}" for i in bad[:5]))
+    return a
+
+
+CONTROLLERS = {
+    "pid": ControllerSpec("pid", 0, PID_PARAMS, PID_BOUNDS, PID_STATE, "eq. 88 (baseline)",
+                          "PID on the feedback-linearized loop with integral clamp (anti-windup)"),
+    "nn_pipd": ControllerSpec("nn_pipd", 1, networks.NN_PIPD_PARAMS, networks.NN_PIPD_BOUNDS,
+                              networks.NN_PIPD_STATE, "eqs. 89-98",
+                              "Neural controller like PIPD (recurrent 4-node layer, paired layer, incremental output)"),
+    "nn_pid": ControllerSpec("nn_pid", 2, networks.NN_PID_PARAMS, networks.NN_PID_BOUNDS,
+                             networks.NN_PID_STATE, "eqs. 99-112",
+                             "Neural network + PID with N/(s+N) filtered derivative"),
+    "elnn_pid": ControllerSpec("elnn_pid", 3, networks.ELNN_PID_PARAMS, networks.ELNN_PID_BOUNDS,
+                               networks.ELNN_PID_STATE, "eqs. 113-122",
+                               "Elman neural network like PID (context layers with self-feedback)"),
+}
+
+P_MAX = max(s.n_params for s in CONTROLLERS.values())
+S_MAX = max(s.n_state for s in CONTROLLERS.values())
+
+
+def get_spec(name: str) -> ControllerSpec:
+    """The spec of a controller by name; an unknown name raises ``ValueError`` listing the known ones."""
+    try:
+        return CONTROLLERS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLERS)})") from None
+
+
+@njit(cache=True)
+def controller_step(cid, params, state, e, h, v_out):
+    """V for all three joints of controller ``cid`` (0 pid, 1 nn_pipd, 2 nn_pid, 3 elnn_pid)."""
+    for j in range(3):
+        p = params[j]
+        s = state[j]
+        if cid == 0:
+            v_out[j] = pid_step(p, s, e[j], h)
+        elif cid == 1:
+            v_out[j] = networks.nn_pipd_step(p, s, e[j], h)
+        elif cid == 2:
+            v_out[j] = networks.nn_pid_step(p, s, e[j], h)
+        else:
+            v_out[j] = networks.elnn_pid_step(p, s, e[j], h)
