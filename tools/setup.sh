@@ -7,6 +7,10 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 PY="${PYTHON:-python3}"
 VENV="$ROOT/.venv"
+# one set-up at a time (parallel make targets, several shells)
+mkdir -p "$ROOT/.cache"
+exec 9>"$ROOT/.cache/setup.lock"
+flock 9
 
 req_hash() { cat requirements.txt requirements.lock | sha256sum | cut -d' ' -f1; }
 
