@@ -9,6 +9,10 @@ the batch engine (``prange`` over episodes) call the very same code:
 * :func:`plant_step` -- saturation, the optional external disturbance and :func:`rk4_step`: THE step of
   the simulated plant (the node and the engine both call it).
 
+The scalar functions use only arithmetic and NumPy ufuncs (no branch on a value), so with
+``NUMBA_DISABLE_JIT=1`` the same source runs as plain NumPy over arrays of episodes: that is the
+vectorized reference of ``tools/bench_engine``, not a second implementation.
+
 The arm is described by a float64 vector ``arm = [m1, m2, m3, l1, l2, l3, g]`` (see
 :meth:`ArmParams.as_array`). Joint angles are relative, angle 1 measured from the x axis, gravity
 along -y, potential energy zero at y = 0.
@@ -130,7 +134,7 @@ def _mass_entries(q2, q3, arm):
     m2, m3 = arm[M2], arm[M3]
     l1, l2, l3 = arm[L1], arm[L2], arm[L3]
     m23 = m2 + m3
-    c2, c3, c23 = math.cos(q2), math.cos(q3), math.cos(q2 + q3)
+    c2, c3, c23 = np.cos(q2), np.cos(q3), np.cos(q2 + q3)
     k12 = m23 * l1 * l2 * c2
     k13 = m3 * l1 * l3 * c23
     k23 = m3 * l2 * l3 * c3
@@ -148,7 +152,7 @@ def bias_terms(q1, q2, q3, w1, w2, w3, arm):
     """P + R + G (eqs. 25-35, typos fixed) at joint angles q and velocities w; a 3-tuple."""
     m1, m2, m3 = arm[M1], arm[M2], arm[M3]
     l1, l2, l3, g = arm[L1], arm[L2], arm[L3], arm[GRAV]
-    s2, s3, s23 = math.sin(q2), math.sin(q3), math.sin(q2 + q3)
+    s2, s3, s23 = np.sin(q2), np.sin(q3), np.sin(q2 + q3)
     a = (m2 + m3) * l1 * l2 * s2
     b = m3 * l1 * l3 * s23
     c = m3 * l2 * l3 * s3
@@ -159,9 +163,9 @@ def bias_terms(q1, q2, q3, w1, w2, w3, arm):
     h2 = ab * w1 * w1 - c * w3 * w3 - 2.0 * c * (w1 * w3 + w2 * w3)
     h3 = bc * w1 * w1 + c * w2 * w2 + 2.0 * c * w1 * w2
     # gravity (G), gravity along -y
-    g3 = m3 * g * l3 * math.cos(q1 + q2 + q3)
-    g2 = (m2 + m3) * g * l2 * math.cos(q1 + q2) + g3
-    g1 = (m1 + m2 + m3) * g * l1 * math.cos(q1) + g2
+    g3 = m3 * g * l3 * np.cos(q1 + q2 + q3)
+    g2 = (m2 + m3) * g * l2 * np.cos(q1 + q2) + g3
+    g1 = (m1 + m2 + m3) * g * l1 * np.cos(q1) + g2
     return h1 + g1, h2 + g2, h3 + g3
 
 
@@ -238,11 +242,8 @@ def disturbance_torque(t, dist):
 
 @njit(cache=True, inline="always")
 def saturate(v, limit):
-    if v > limit:
-        return limit
-    if v < -limit:
-        return -limit
-    return v
+    """Clip to [-limit, limit]; NaN stays NaN (so a broken command makes the episode diverge)."""
+    return np.minimum(np.maximum(v, -limit), limit)
 
 
 @njit(cache=True)

@@ -42,22 +42,19 @@ PID_STATE = 3  # integral, previous error, initialized flag
 
 @njit(cache=True)
 def pid_step(p, s, e, h):
+    """V = p e + clamp(i * integral) + d (e - e_prev) / h for one joint; state s = [integral,
+    previous error, started flag]. Branch-free (runs vectorized over episodes without numba too)."""
     kp, ki, kd, i_clamp = p[0], p[1], p[2], p[3]
-    if s[2] == 0.0:
-        s[1] = e
-        s[2] = 1.0
+    first = 1.0 - s[2]                      # 1.0 on the first call: no derivative kick
+    e_prev = s[1] + first * (e - s[1])
     integral = s[0] + h * e
-    i_term = ki * integral
-    if i_term > i_clamp:
-        i_term = i_clamp
-        integral = s[0]
-    elif i_term < -i_clamp:
-        i_term = -i_clamp
-        integral = s[0]
-    s[0] = integral
-    de = (e - s[1]) / h
+    i_raw = ki * integral
+    i_term = np.minimum(np.maximum(i_raw, -i_clamp), i_clamp)
+    clamped = np.abs(i_raw) > i_clamp       # anti-windup: the integral does not grow while clamped
+    s[0] = integral - clamped * (h * e)
     s[1] = e
-    return kp * e + i_term + kd * de
+    s[2] = 1.0
+    return kp * e + i_term + kd * (e - e_prev) / h
 
 
 # ----------------------------------------------------------------------------------------------

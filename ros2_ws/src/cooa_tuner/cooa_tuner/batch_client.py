@@ -1,0 +1,97 @@
+"""Client side of the episode service: find every episode server on the domain and split batches.
+
+Servers are found by service TYPE (``manipulator_interfaces/srv/EvaluateBatch``), whatever their
+names, so servers in other processes or on other hosts of the same ROS domain join automatically.
+A batch of N candidates is cut into contiguous slices, one per server (sizes differ by at most one),
+sent concurrently, and the replies are put back in order. Evaluation is deterministic per candidate,
+so the result does not depend on how many servers share the work.
+"""
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+
+SERVICE_TYPE = "manipulator_interfaces/srv/EvaluateBatch"
+
+
+class EvaluationError(RuntimeError):
+    pass
+
+
+class BatchClient:
+    def __init__(self, node, timeout: float = 300.0):
+        self.node = node
+        self.timeout = timeout
+        self._clients = {}
+
+    def discover(self) -> list:
+        """Names of the episode services currently visible."""
+        names = []
+        for name, types in self.node.get_service_names_and_types():
+            if SERVICE_TYPE in types:
+                names.append(name)
+        return sorted(names)
+
+    def wait_for_servers(self, timeout: float) -> list:
+        deadline = time.monotonic() + timeout
+        while True:
+            names = [n for n in self.discover() if self._client(n).service_is_ready()]
+            if names or time.monotonic() >= deadline:
+                return names
+            time.sleep(0.1)
+
+    def _client(self, name):
+        from manipulator_interfaces.srv import EvaluateBatch
+
+        if name not in self._clients:
+            self._clients[name] = self.node.create_client(EvaluateBatch, name)
+        return self._clients[name]
+
+    def evaluate(self, controller: str, X, scenarios, servers=None):
+        """Evaluate the rows of X; returns ``(costs (N,), episodes list of EpisodeMetrics, n_servers)``.
+        The executor spinning ``self.node`` must run in another thread."""
+        from manipulator_interfaces.srv import EvaluateBatch
+
+        X = np.asarray(X, dtype=np.float64)
+        servers = servers or [n for n in self.discover() if self._client(n).service_is_ready()]
+        if not servers:
+            raise EvaluationError("no episode server answers")
+        n = X.shape[0]
+        parts = [p for p in np.array_split(np.arange(n), min(len(servers), max(n, 1))) if p.size]
+        futures = []
+        done = threading.Event()
+        pending = [len(parts)]
+        lock = threading.Lock()
+
+        def _done(_):
+            with lock:
+                pending[0] -= 1
+                if pending[0] == 0:
+                    done.set()
+
+        for srv, idx in zip(servers, parts):
+            req = EvaluateBatch.Request()
+            req.controller = controller
+            req.num_candidates = int(idx.size)
+            req.parameters = X[idx].reshape(-1).tolist()
+            req.scenarios = list(scenarios)
+            fut = self._client(srv).call_async(req)
+            fut.add_done_callback(_done)
+            futures.append((srv, idx, fut))
+        if not done.wait(self.timeout):
+            raise EvaluationError(f"episode servers did not answer within {self.timeout:.0f} s")
+        costs = np.empty(n)
+        episodes = [None] * n
+        for srv, idx, fut in futures:
+            resp = fut.result()
+            if resp is None:
+                raise EvaluationError(f"{srv}: no response ({fut.exception()})")
+            if not resp.success:
+                raise EvaluationError(f"{srv}: {resp.message}")
+            costs[idx] = np.asarray(resp.costs, dtype=np.float64)
+            m = len(scenarios)
+            for r, i in enumerate(idx):
+                episodes[i] = resp.episodes[r * m:(r + 1) * m]
+        return costs, episodes, len(parts)

@@ -1,0 +1,303 @@
+"""``ros2 run cooa_tuner tune``: tune a controller with COOA, every evaluation through episode servers.
+
+    ros2 run cooa_tuner tune --ros-args -p controller:=nn_pipd -p population:=100 -p iterations:=500 \\
+        -p seed:=1 -p output_dir:=runs/nn_pipd
+
+Writes into ``output_dir``: ``config.yaml`` (the run's configuration), ``history.csv`` (best cost per
+iteration), ``best_gains.yaml`` (loadable by the controller node; seed and command in its header),
+``checkpoint.pkl`` after every iteration (atomic replace), and at the end ``tuning.mcap`` (progress
+messages, the configuration, and the best candidate's training episodes at 1 kHz) and ``result.json``.
+Killed at any point (SIGKILL included) and restarted with ``-p resume:=true``, it loses at most the
+iteration in flight and ends with the same result as an uninterrupted run of the same seed.
+
+Every evaluation is a call of the ``EvaluateBatch`` service; with several episode servers on the domain
+each population is split across them (same result as one server). When none answers within
+``server_wait`` seconds, ``tune`` starts one in-process and says so.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import pickle
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from manipulator_sim.scenarios import TRAINING_SCENARIOS
+from nn_pid_controller.controllers import get_spec
+
+from .cooa import Coot
+from .engine import RHO
+
+CHECKPOINT = "checkpoint.pkl"
+
+
+@dataclass
+class TuneConfig:
+    controller: str = "nn_pipd"
+    population: int = 100
+    iterations: int = 500
+    seed: int = 1
+    output_dir: str = "runs/tune"
+    resume: bool = False
+    scenarios: list = field(default_factory=lambda: list(TRAINING_SCENARIOS))
+    bounds_file: str = ""
+    arm_params_file: str = ""
+    rho: float = RHO
+    leader_selection: str = "index"
+    server_wait: float = 3.0
+    record: bool = True
+    command: str = ""
+
+    def validate(self):
+        spec = get_spec(self.controller)  # raises with the known names
+        for key in ("population", "iterations"):
+            v = getattr(self, key)
+            if not isinstance(v, (int, np.integer)) or v < (2 if key == "population" else 1):
+                raise ValueError(f"parameter '{key}' must be an integer >= {2 if key == 'population' else 1}, got {v!r}")
+        if not self.output_dir:
+            raise ValueError("parameter 'output_dir' must not be empty")
+        if not self.scenarios:
+            raise ValueError("parameter 'scenarios' must name at least one scenario")
+        if not (math.isfinite(self.rho) and self.rho >= 0):
+            raise ValueError(f"parameter 'rho' must be a finite number >= 0, got {self.rho}")
+        return spec
+
+
+def _atomic_write(path: Path, data: bytes):
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def search_bounds(cfg: TuneConfig):
+    spec = get_spec(cfg.controller)
+    overrides = None
+    if cfg.bounds_file:
+        from nn_pid_controller.gains import load_bounds
+
+        overrides = load_bounds(cfg.bounds_file, spec)
+    return spec.bounds(overrides)
+
+
+def _fmt_time(s):
+    if not math.isfinite(s):
+        return "?"
+    s = int(s)
+    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
+
+
+def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
+    """COOA with checkpoints. ``evaluate(X) -> costs`` evaluates a batch. Returns the final result dict.
+
+    Pure Python (no rclpy): the ROS node passes an ``evaluate`` that calls the episode servers.
+    """
+    spec = cfg.validate()
+    out = Path(cfg.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    bounds = search_bounds(cfg)
+    ckpt = out / CHECKPOINT
+    opt = Coot(bounds, population=cfg.population, iterations=cfg.iterations, seed=cfg.seed,
+               leader_selection=cfg.leader_selection)
+    wall_before = 0.0
+    if cfg.resume and ckpt.is_file():
+        with open(ckpt, "rb") as f:
+            saved = pickle.load(f)
+        if saved["config"]["controller"] != cfg.controller or saved["config"]["seed"] != cfg.seed \
+                or saved["config"]["population"] != cfg.population or saved["config"]["iterations"] != cfg.iterations:
+            raise ValueError(f"checkpoint {ckpt} belongs to another run ({saved['config']['controller']}, "
+                             f"seed {saved['config']['seed']}); use another output_dir or resume:=false")
+        opt.set_state(saved["optimizer"])
+        wall_before = saved.get("wall_s", 0.0)
+        log(f"resuming {cfg.controller} from iteration {opt.iteration}/{cfg.iterations} ({ckpt})")
+    elif cfg.resume:
+        log(f"resume requested but no checkpoint in {out}: starting from scratch")
+    (out / "config.yaml").write_text(_config_yaml(cfg, spec, bounds))
+
+    t0 = time.monotonic()
+    evals_at_start = opt.nfev
+    history_path = out / "history.csv"
+
+    def fun(X):
+        return np.asarray(evaluate(X), dtype=np.float64)
+
+    while not opt.done:
+        it_start = time.monotonic()
+        opt.step(fun)
+        now = time.monotonic()
+        elapsed = now - t0
+        rate = (opt.nfev - evals_at_start) / elapsed if elapsed > 0 else float("nan")
+        eta = (cfg.iterations - opt.iteration) * (elapsed / max(opt.iteration - (opt.iteration_at_start or 0), 1))
+        # durable outputs first, then the checkpoint that points past them
+        _write_history(history_path, opt.history, opt.nfev_history, wall_before + elapsed)
+        _write_gains(out / "best_gains.yaml", cfg, opt.x, opt.fun, opt.iteration)
+        _atomic_write(ckpt, pickle.dumps({"config": asdict(cfg), "optimizer": opt.get_state(),
+                                          "wall_s": wall_before + elapsed}))
+        log(f"[{cfg.controller}] iter {opt.iteration}/{cfg.iterations}  best {opt.fun:.6e}  "
+            f"evals {opt.nfev}  {rate:,.0f} evals/s  ({now - it_start:.2f} s/iter)  ETA {_fmt_time(eta)}")
+        if on_iteration is not None:
+            on_iteration(opt)
+    wall = wall_before + (time.monotonic() - t0)
+    result = {"controller": cfg.controller, "seed": cfg.seed, "population": cfg.population,
+              "iterations": cfg.iterations, "scenarios": list(cfg.scenarios), "best_cost": float(opt.fun),
+              "nfev": int(opt.nfev), "wall_s": wall, "x": [float(v) for v in opt.x],
+              "parameter_names": spec.full_names()}
+    _atomic_write(out / "result.json", (json.dumps(result, indent=1) + "\n").encode())
+    return result
+
+
+def _config_yaml(cfg, spec, bounds):
+    import yaml
+
+    d = asdict(cfg)
+    d["parameter_names"] = spec.full_names()
+    d["bounds"] = {n: [float(lo), float(hi)] for n, (lo, hi) in zip(spec.full_names(), bounds)}
+    return yaml.safe_dump(d, sort_keys=False)
+
+
+def _write_history(path, history, nfev_history, wall):
+    lines = ["iteration,best_cost,nfev"] + [f"{i + 1},{c:.12e},{n}" for i, (c, n) in
+                                          enumerate(zip(history, nfev_history))]
+    _atomic_write(path, ("\n".join(lines) + "\n").encode())
+
+
+def _write_gains(path, cfg, x, cost, iteration):
+    from nn_pid_controller.gains import save_gains
+
+    header = {"tuned_by": "cooa_tuner tune", "controller": cfg.controller, "seed": cfg.seed,
+              "population": cfg.population, "iterations": cfg.iterations, "iteration": int(iteration),
+              "training_scenarios": list(cfg.scenarios), "training_cost": float(cost),
+              "command": cfg.command or _default_command(cfg)}
+    tmp = path.with_name(path.name + ".tmp")
+    save_gains(tmp, cfg.controller, x, header)
+    os.replace(tmp, path)
+
+
+def _default_command(cfg):
+    return (f"ros2 run cooa_tuner tune --ros-args -p controller:={cfg.controller} -p population:={cfg.population} "
+            f"-p iterations:={cfg.iterations} -p seed:={cfg.seed} -p output_dir:={cfg.output_dir}")
+
+
+def read_history(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return np.array([float(r["best_cost"]) for r in rows]), np.array([int(r["nfev"]) for r in rows])
+
+
+# ----------------------------------------------------------------------------------------------
+# ROS shell
+# ----------------------------------------------------------------------------------------------
+
+def _config_from_node(node) -> TuneConfig:
+    d = TuneConfig()
+    p = {}
+    for key, default in (("controller", d.controller), ("population", d.population), ("iterations", d.iterations),
+                         ("seed", d.seed), ("output_dir", d.output_dir), ("resume", d.resume),
+                         ("scenarios", d.scenarios), ("bounds_file", d.bounds_file),
+                         ("arm_params_file", d.arm_params_file), ("rho", d.rho),
+                         ("leader_selection", d.leader_selection), ("server_wait", d.server_wait),
+                         ("record", d.record)):
+        node.declare_parameter(key, default)
+        p[key] = node.get_parameter(key).value
+    p["scenarios"] = list(p["scenarios"])
+    cfg = TuneConfig(**p)
+    cfg.command = "ros2 run cooa_tuner tune --ros-args " + " ".join(
+        f"-p {k}:={v}" for k, v in (("controller", cfg.controller), ("population", cfg.population),
+                                     ("iterations", cfg.iterations), ("seed", cfg.seed),
+                                     ("output_dir", cfg.output_dir)))
+    return cfg
+
+
+def main(args=None):
+    import threading
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+    from rclpy.node import Node
+
+    from manipulator_interfaces.msg import TuningProgress
+
+    from . import episode_server
+    from .batch_client import BatchClient, EvaluationError
+
+    rclpy.init(args=args)
+    node = Node("cooa_tuner")
+    try:
+        cfg = _config_from_node(node)
+        spec = cfg.validate()
+        search_bounds(cfg)
+    except (ValueError, rclpy.exceptions.ParameterException) as exc:
+        print(f"tune: {exc}", file=sys.stderr)
+        node.destroy_node()
+        rclpy.try_shutdown()
+        return 2
+    log = node.get_logger()
+    executor = MultiThreadedExecutor(num_threads=4)
+    executor.add_node(node)
+    spin = threading.Thread(target=executor.spin, daemon=True)
+    spin.start()
+    client = BatchClient(node)
+    servers = client.wait_for_servers(cfg.server_wait)
+    local = None
+    if not servers:
+        log.info("no episode server answers on this ROS domain: starting one in-process")
+        local = episode_server.make_node(name=f"episode_server_tune_{os.getpid()}")
+        executor.add_node(local)
+        servers = client.wait_for_servers(30.0)
+        if not servers:
+            log.error("the in-process episode server did not come up")
+            return 1
+    log.info(f"episode servers: {', '.join(servers)}")
+    pub = node.create_publisher(TuningProgress, "/tuning/progress", 10)
+
+    def evaluate(X):
+        costs, _, _ = client.evaluate(cfg.controller, X, cfg.scenarios)
+        return costs
+
+    def on_iteration(opt):
+        msg = TuningProgress()
+        msg.stamp = node.get_clock().now().to_msg()
+        msg.controller = cfg.controller
+        msg.iteration = int(opt.iteration)
+        msg.iterations = int(cfg.iterations)
+        msg.best_cost = float(opt.fun)
+        msg.evaluations = int(opt.nfev)
+        msg.parameter_names = spec.full_names()
+        msg.best_parameters = [float(v) for v in opt.x]
+        pub.publish(msg)
+
+    rc = 0
+    try:
+        result = run_tuning(cfg, evaluate, log=log.info, on_iteration=on_iteration)
+        log.info(f"done: best training cost {result['best_cost']:.6e} after {result['nfev']} evaluations "
+                 f"in {result['wall_s']:.1f} s -> {Path(cfg.output_dir) / 'best_gains.yaml'}")
+        if cfg.record:
+            from .recording import record_tuning_run
+
+            path = record_tuning_run(cfg.output_dir, arm_params_file=cfg.arm_params_file)
+            log.info(f"recorded the best candidate's episodes and the progress to {path}")
+    except (EvaluationError, ValueError) as exc:
+        log.error(str(exc))
+        rc = 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        log.info("interrupted: the checkpoint of the last finished iteration is kept; resume with -p resume:=true")
+        rc = 130
+    finally:
+        executor.shutdown(timeout_sec=1.0)
+        if local is not None:
+            local.destroy_node()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,141 @@
+"""The batch engine: objective bookkeeping against hand-computed values, the closed loop against
+physical expectations, batching invariants, divergence and bad input."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cooa_tuner.engine import RHO, EpisodeEngine, objective_update
+from manipulator_sim.scenarios import get_scenarios
+from nn_pid_controller.controllers import get_spec
+
+PID = np.array([400.0, 100.0, 40.0, 20.0] * 3)
+
+
+def short(names, duration):
+    scs = get_scenarios(names)
+    for s in scs:
+        s.duration = duration
+    return scs
+
+
+def test_objective_update_counts_by_hand():
+    # torque of joint 1: 0, 1, 2, 2, 1, 1, 3 -> slopes +1 +1 0 -1 0 +2: sign changes at -1 and at +2 -> 2
+    seq = [0, 1, 2, 2, 1, 1, 3]
+    acc, emax, prev, last = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
+    c0 = 0
+    h = 0.5
+    errs = [0.1, -0.2, 0.3, 0.0, 0.0, 0.0, 0.0]
+    for k, (tq, ek) in enumerate(zip(seq, errs)):
+        c0 += objective_update(k, k * h, h, np.array([ek, 0, 0.0]), np.array([tq, 0, 0.0]), acc, emax, prev, last)
+    assert c0 == 2
+    # ITSE by hand: sum t_k e_k^2 h = (0*0.01 + 0.5*0.04 + 1.0*0.09) * 0.5
+    assert acc[0] == pytest.approx((0.5 * 0.04 + 1.0 * 0.09) * 0.5, rel=1e-15)
+    assert emax[0] == pytest.approx(0.3)
+
+
+def test_zero_gains_on_the_reference_is_exact_feedforward():
+    """V = 0 and the plant equals the nominal model: the computed torque is the exact inverse dynamics
+    of the reference, so starting on it the arm leaves it only through the zero-order hold of the
+    torque over each step. Nothing corrects that error (e'' = 0 is a double integrator), but it must be
+    first order in h: halving the step halves it. A wrong sign or model in the feedback linearization
+    would give an error that does not shrink with h."""
+    errs = []
+    for dt in (1e-3, 5e-4):
+        sc = short(["nominal"], 2.0)[0]
+        sc.dt = dt
+        res = EpisodeEngine("pid", [sc]).evaluate(np.zeros(12))
+        assert not res.diverged.any()
+        errs.append(res.max_abs_error[0, 0])
+    # measured: [0.0009, 0.0022, 0.0202] rad at 1 ms, [0.00046, 0.0011, 0.0102] at 0.5 ms
+    assert errs[0].max() < 0.03
+    np.testing.assert_allclose(errs[0] / errs[1], 2.0, rtol=0.05)
+    # and from a start 0.15 rad off with zero gains the offset is never corrected
+    off = EpisodeEngine("pid", short(["train_ic2"], 2.0)).evaluate(np.zeros(12))
+    assert off.max_abs_error.min() >= 0.14
+
+
+def test_pd_removes_the_initial_offset_and_mass_change_costs_more():
+    names = ["train_ic2", "nominal", "mass_change"]
+    res = EpisodeEngine("pid", names).evaluate(PID, record=True)
+    tt = res.trajectories
+    e = np.abs(tt["error"][0, 0])
+    assert e[0].max() == pytest.approx(0.15, abs=1e-12)
+    assert e[-2000:].max() < 1e-3            # converged well before the end
+    # the link-3 mass error is not in the controller's nominal model: it must cost more than nominal
+    assert res.itse[0, 2] > res.itse[0, 1]
+    # recorded torques respect the limit; applied = command without disturbance here
+    assert np.abs(tt["tau"]).max() <= 200.0
+    np.testing.assert_array_equal(tt["tau"][0, 0], tt["tau_applied"][0, 0])
+
+
+def test_disturbance_shows_in_applied_torque_only_between_2_and_6_s():
+    res = EpisodeEngine("pid", ["disturbance"]).evaluate(PID, record=True)
+    tt = res.trajectories
+    d = tt["tau_applied"][0, 0] - np.clip(tt["tau"][0, 0], -200, 200)
+    t = tt["t"]
+    inside = (t >= 2.0) & (t <= 6.0)
+    np.testing.assert_allclose(d[inside, 0], np.sin(100 * t[inside]), atol=1e-12)
+    assert np.abs(d[~inside]).max() == 0.0
+
+
+def test_batch_rows_are_independent_and_deterministic():
+    eng = EpisodeEngine("pid", short(["train_ic1", "train_ic2"], 1.0))
+    rng = np.random.default_rng(3)
+    X = PID * rng.uniform(0.5, 1.5, size=(7, 12))
+    a = eng.evaluate(X)
+    b = eng.evaluate(X[::-1])
+    np.testing.assert_array_equal(a.cost, b.cost[::-1])
+    single = eng.evaluate(X[2])
+    np.testing.assert_array_equal(single.cost[0], a.cost[2])
+    np.testing.assert_allclose(a.total_cost, a.itse.sum(1) + RHO * a.sign_changes.sum(1), rtol=1e-15)
+
+
+def test_divergence_is_reported_not_raised():
+    # a huge derivative gain makes the 1 kHz loop unstable (d h >> 2)
+    x = np.array([400.0, 0.0, 1e5, 0.0] * 3)
+    res = EpisodeEngine("pid", short(["train_ic1"], 2.0)).evaluate(np.stack([x, PID]))
+    assert res.diverged[0, 0] and not res.diverged[1, 0]
+    assert res.cost[0, 0] == np.inf and np.isfinite(res.cost[1, 0])
+    assert res.steps[0, 0] < 2000 and res.steps[1, 0] == 2000
+
+
+def test_bad_input():
+    eng = EpisodeEngine("pid", short(["train_ic1"], 0.1))
+    with pytest.raises(ValueError, match="takes 12 parameters"):
+        eng.evaluate(np.zeros(11))
+    with pytest.raises(ValueError, match="must be finite"):
+        get_spec("pid").pack([np.nan] * 12)
+    with pytest.raises(ValueError, match="unknown scenario"):
+        EpisodeEngine("pid", ["no_such_scenario"])
+    with pytest.raises(ValueError, match="unknown controller"):
+        EpisodeEngine("pd_plus", ["train_ic1"])
+
+
+def test_no_trajectory_memory_unless_asked():
+    res = EpisodeEngine("pid", short(["train_ic1"], 0.1)).evaluate(PID)
+    assert res.trajectories is None
+
+
+@pytest.mark.parametrize("controller", ["pid"])
+def test_compiled_kernel_equals_the_same_source_run_as_numpy(controller, tmp_path):
+    """The numba kernel and the plain-NumPy run of the same functions (NUMBA_DISABLE_JIT=1,
+    vectorized over episodes) give the same ITSE: batching/indexing of the kernel is right."""
+    X = PID * np.random.default_rng(1).uniform(0.8, 1.2, size=(3, 12))
+    np.save(tmp_path / "X.npy", X)
+    eng = EpisodeEngine(controller, short(["train_ic1", "train_ic2"], 0.5))
+    itse = eng.evaluate(X).itse
+    code = (
+        "import numpy as np, sys\n"
+        "from cooa_tuner.engine import EpisodeEngine\n"
+        "from cooa_tuner.numpy_reference import run_batch_numpy\n"
+        "from manipulator_sim.scenarios import get_scenarios\n"
+        "scs = get_scenarios(['train_ic1', 'train_ic2'])\n"
+        "for s in scs: s.duration = 0.5\n"
+        f"eng = EpisodeEngine('{controller}', scs)\n"
+        f"np.save(sys.argv[1], run_batch_numpy(eng, np.load(sys.argv[2])))\n")
+    subprocess.run([sys.executable, "-c", code, str(tmp_path / "ref.npy"), str(tmp_path / "X.npy")],
+                   check=True, env=dict(os.environ, NUMBA_DISABLE_JIT="1"), timeout=300)
+    np.testing.assert_allclose(itse, np.load(tmp_path / "ref.npy"), rtol=1e-12)
