@@ -30,6 +30,14 @@ from .dynamics import DEFAULT_DT, DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, Ar
 from .trajectories import Trajectory, load_trajectory
 
 
+def _number(v, what: str) -> float:
+    """float(v), or a ValueError naming ``what`` (a str, None or a list is not a number)."""
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be a number, got {v!r}") from None
+
+
 @dataclass(frozen=True)
 class Disturbance:
     """``amplitude * sin(omega * t)`` N m on every joint for ``start <= t <= end``."""
@@ -53,7 +61,7 @@ class Disturbance:
             extra = set(v) - {"amplitude", "omega", "start", "end"}
             if extra:
                 raise ValueError(f"{source}: unknown field(s) {sorted(extra)}")
-            d = cls(**{k: float(x) for k, x in v.items()})
+            d = cls(**{k: _number(x, f"{source}: '{k}'") for k, x in v.items()})
             if not all(math.isfinite(x) for x in (d.amplitude, d.omega, d.start, d.end)) or d.end < d.start:
                 raise ValueError(f"{source}: values must be finite with start <= end, got {v}")
             return d
@@ -74,13 +82,16 @@ class Scenario:
     paper_table: str = ""
 
     def __post_init__(self):
-        q0 = np.asarray(self.initial_position, dtype=np.float64).reshape(-1)
+        try:
+            q0 = np.asarray(self.initial_position, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            q0 = np.empty(0)
         if q0.shape != (3,) or not np.all(np.isfinite(q0)):
             raise ValueError(f"scenario '{self.name}': 'initial_position' must be 3 finite angles, "
                              f"got {self.initial_position!r}")
         self.initial_position = tuple(q0.tolist())
         for key in ("payload_scale", "duration", "dt", "torque_limit", "max_velocity"):
-            v = float(getattr(self, key))
+            v = _number(getattr(self, key), f"scenario '{self.name}': '{key}'")
             if not math.isfinite(v) or v <= 0:
                 raise ValueError(f"scenario '{self.name}': '{key}' must be a finite number > 0, got {v}")
             setattr(self, key, v)
@@ -129,6 +140,8 @@ def load_scenarios(path=None) -> dict:
         extra = set(spec) - _FIELDS
         if extra:
             raise ValueError(f"{source}: scenario '{name}' has unknown field(s) {sorted(extra)}")
+        if "initial_position" not in spec:
+            raise ValueError(f"{source}: scenario '{name}' needs an 'initial_position'")
         out[name] = Scenario(name=name, **spec)
     return out
 

@@ -1,0 +1,177 @@
+"""Verification of manipulator_sim.scenarios: the built-in set against the paper's section 6 values
+(written out here), name look-up, and refusal of malformed scenario files naming the field."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from manipulator_sim.dynamics import ArmParams
+from manipulator_sim.scenarios import (
+    ROBUSTNESS_SCENARIOS,
+    TRAINING_SCENARIOS,
+    Disturbance,
+    Scenario,
+    get_scenarios,
+    load_scenarios,
+)
+
+# name: (initial position, disturbance on?, link-3 mass factor) -- paper section 6 / Tables 3-8
+PAPER = {
+    "train_ic1": ((-0.15, -0.85, -1.15), False, 1.0),
+    "train_ic2": ((0.15, -0.55, -0.85), False, 1.0),
+    "nominal": ((0.0, -0.7, -1.0), False, 1.0),
+    "initial_condition": ((0.2, -0.5, -0.8), False, 1.0),
+    "disturbance": ((0.0, -0.7, -1.0), True, 1.0),
+    "mass_change": ((0.0, -0.7, -1.0), False, 1.1),
+    "all": ((0.2, -0.5, -0.8), True, 1.1),
+}
+
+
+def test_builtin_names():
+    table = load_scenarios()
+    assert set(table) == set(PAPER)
+    assert TRAINING_SCENARIOS == ("train_ic1", "train_ic2")
+    assert ROBUSTNESS_SCENARIOS == ("initial_condition", "disturbance", "mass_change", "all")
+
+
+@pytest.mark.parametrize("name", sorted(PAPER))
+def test_builtin_values(name):
+    sc = load_scenarios()[name]
+    q0, disturbed, scale = PAPER[name]
+    assert sc.name == name
+    np.testing.assert_array_equal(sc.initial_position, q0)
+    np.testing.assert_array_equal(sc.initial_state(), [*q0, 0.0, 0.0, 0.0])
+    # the paper: sin(100 t) N m on all joints for 2 s <= t <= 6 s
+    expected = [1.0, 100.0, 2.0, 6.0] if disturbed else None
+    if disturbed:
+        np.testing.assert_array_equal(sc.disturbance.as_array(), expected)
+    else:
+        assert sc.disturbance.amplitude == 0.0
+    assert sc.payload_scale == scale
+    nominal = ArmParams()
+    plant = sc.plant_arm(nominal)
+    assert plant.masses[:2] == nominal.masses[:2]
+    assert plant.masses[2] == pytest.approx(nominal.masses[2] * scale, rel=1e-15)
+    assert plant.lengths == nominal.lengths and plant.gravity == nominal.gravity
+    # 10 s at 1 ms, +/- 200 N m, the default reference
+    assert sc.duration == 10.0 and sc.dt == 1e-3 and sc.n_steps == 10000
+    assert sc.torque_limit == 200.0
+    assert sc.trajectory.name == "default"
+
+
+def test_get_scenarios_order_and_unknown_name():
+    got = get_scenarios(["all", "train_ic1"])
+    assert [s.name for s in got] == ["all", "train_ic1"]
+    assert [s.name for s in get_scenarios("disturbance")] == ["disturbance"]
+    with pytest.raises(ValueError) as exc:
+        get_scenarios(["train_ic1", "mass_chnage"])
+    msg = str(exc.value)
+    assert "mass_chnage" in msg
+    for known in PAPER:
+        assert known in msg, msg
+
+
+def test_disturbance_spellings():
+    assert Disturbance.from_value("paper").as_array().tolist() == [1.0, 100.0, 2.0, 6.0]
+    for off in (None, "none", False, ""):
+        assert Disturbance.from_value(off).amplitude == 0.0
+    d = Disturbance.from_value({"amplitude": 2, "omega": 50, "start": 1, "end": 3})
+    assert d.as_array().tolist() == [2.0, 50.0, 1.0, 3.0]
+
+
+def test_custom_file(tmp_path):
+    f = tmp_path / "sc.yaml"
+    f.write_text(
+        "scenarios:\n"
+        "  short:\n"
+        "    initial_position: [0.1, -0.6, -0.9]\n"
+        "    disturbance: paper\n"
+        "    duration: 2.5\n"
+        "    dt: 5.0e-4\n"
+        "    torque_limit: 50\n"
+        "    trajectory: {type: sinusoid, offset: [0, -0.7, -1], amplitude: [0.1, 0.1, 0.1],"
+        " frequency: [0.2, 0.2, 0.2]}\n")
+    sc = load_scenarios(f)["short"]
+    assert sc.n_steps == 5000 and sc.torque_limit == 50.0
+    assert sc.disturbance.as_array().tolist() == [1.0, 100.0, 2.0, 6.0]
+    assert sc.trajectory.name == "sinusoid"
+    assert [s.name for s in get_scenarios("short", path=f)] == ["short"]
+
+
+def _load_text(tmp_path, text):
+    f = tmp_path / "bad_scenarios.yaml"
+    f.write_text(text)
+    return load_scenarios(f)
+
+
+MALFORMED = [
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    payload: 1.1\n", ["a", "unknown field", "payload"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0]\n", ["a", "initial_position"]),
+    ("scenarios:\n  a:\n    initial_position: [0, .nan, 0]\n", ["initial_position"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    dt: -0.001\n", ["a", "dt"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    duration: 0\n", ["duration"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    payload_scale: -1\n", ["payload_scale"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    torque_limit: .inf\n", ["torque_limit"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    max_velocity: 0\n", ["max_velocity"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    disturbance: {amp: 1}\n",
+     ["disturbance", "unknown field", "amp"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    disturbance: {start: 6, end: 2}\n",
+     ["disturbance", "start <= end"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    disturbance: loud\n", ["disturbance", "loud"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    trajectory: {type: circle}\n",
+     ["trajectory", "circle"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    trajectory: /no/such/path.yaml\n",
+     ["trajectory", "/no/such/path.yaml"]),
+    ("scenarios:\n  a: [0, 0, 0]\n", ["scenario 'a' must be a mapping"]),
+    ("runs:\n  a:\n    initial_position: [0, 0, 0]\n", ["top-level 'scenarios:'"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0\n", ["not valid YAML"]),
+]
+
+
+@pytest.mark.parametrize("text, needles", MALFORMED, ids=[m[1][-1] for m in MALFORMED])
+def test_malformed_files_refused(tmp_path, text, needles):
+    with pytest.raises(ValueError) as exc:
+        _load_text(tmp_path, text)
+    msg = str(exc.value)
+    for n in needles:
+        assert n in msg, msg
+
+
+# Malformed values of the wrong TYPE. These fail with the current scenarios.py: float()/np.asarray
+# raise a bare "could not convert string to float: 'abc'" (ValueError without the field name) or a
+# TypeError (not a ValueError at all), and a scenario without initial_position raises TypeError.
+# See the proposed fix in the verification report (wrap the conversions, name the field).
+WRONG_TYPE = [
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    payload_scale: heavy\n", ["a", "payload_scale"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    duration: null\n", ["a", "duration"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    dt: [0.001]\n", ["a", "dt"]),
+    ("scenarios:\n  a:\n    initial_position: [zero, 0, 0]\n", ["a", "initial_position"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    disturbance: {amplitude: big}\n",
+     ["a", "disturbance", "amplitude"]),
+    ("scenarios:\n  a:\n    initial_position: [0, 0, 0]\n    disturbance: {omega: [100]}\n",
+     ["a", "disturbance", "omega"]),
+    ("scenarios:\n  a:\n    payload_scale: 1.1\n", ["a", "initial_position"]),
+]
+
+
+@pytest.mark.parametrize("text, needles", WRONG_TYPE, ids=[m[1][-1] for m in WRONG_TYPE])
+def test_wrong_type_values_refused_naming_the_field(tmp_path, text, needles):
+    with pytest.raises(ValueError) as exc:
+        _load_text(tmp_path, text)
+    msg = str(exc.value)
+    for n in needles:
+        assert n in msg, msg
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ValueError, match="scenarios file .*nope.yaml.* does not exist"):
+        load_scenarios(tmp_path / "nope.yaml")
+
+
+def test_scenario_constructor_validation():
+    with pytest.raises(ValueError, match="initial_position"):
+        Scenario(name="x", initial_position=(0.0, math.inf, 0.0))
+    sc = Scenario(name="x", initial_position=[0, 0, 0], duration=0.01, dt=1e-3)
+    assert sc.n_steps == 10  # round(duration / dt)
