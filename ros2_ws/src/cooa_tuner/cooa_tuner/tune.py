@@ -50,6 +50,7 @@ class TuneConfig:
     arm_params_file: str = ""
     rho: float = RHO
     leader_selection: str = "index"
+    leader_evaluation: str = "sequential"
     server_wait: float = 3.0
     record: bool = True
     command: str = ""
@@ -105,8 +106,11 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
     out.mkdir(parents=True, exist_ok=True)
     bounds = search_bounds(cfg)
     ckpt = out / CHECKPOINT
-    opt = Coot(bounds, population=cfg.population, iterations=cfg.iterations, seed=cfg.seed,
-               leader_selection=cfg.leader_selection)
+    def fun(X):
+        return np.asarray(evaluate(X), dtype=np.float64)
+
+    opt = Coot(fun, bounds, population=cfg.population, iterations=cfg.iterations, seed=cfg.seed,
+               leader_selection=cfg.leader_selection, leader_evaluation=cfg.leader_evaluation)
     wall_before = 0.0
     if cfg.resume and ckpt.is_file():
         with open(ckpt, "rb") as f:
@@ -117,38 +121,34 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
                              f"seed {saved['config']['seed']}); use another output_dir or resume:=false")
         opt.set_state(saved["optimizer"])
         wall_before = saved.get("wall_s", 0.0)
-        log(f"resuming {cfg.controller} from iteration {opt.iteration}/{cfg.iterations} ({ckpt})")
+        log(f"resuming {cfg.controller} from iteration {opt.nit}/{cfg.iterations} ({ckpt})")
     elif cfg.resume:
         log(f"resume requested but no checkpoint in {out}: starting from scratch")
     (out / "config.yaml").write_text(_config_yaml(cfg, spec, bounds))
 
     t0 = time.monotonic()
-    evals_at_start = opt.nfev
+    evals_at_start, nit_at_start = opt.nfev, opt.nit
     history_path = out / "history.csv"
-
-    def fun(X):
-        return np.asarray(evaluate(X), dtype=np.float64)
-
     while not opt.done:
         it_start = time.monotonic()
-        opt.step(fun)
+        opt.step()
         now = time.monotonic()
         elapsed = now - t0
         rate = (opt.nfev - evals_at_start) / elapsed if elapsed > 0 else float("nan")
-        eta = (cfg.iterations - opt.iteration) * (elapsed / max(opt.iteration - (opt.iteration_at_start or 0), 1))
+        eta = (cfg.iterations - opt.nit) * elapsed / max(opt.nit - nit_at_start, 1)
         # durable outputs first, then the checkpoint that points past them
-        _write_history(history_path, opt.history, opt.nfev_history, wall_before + elapsed)
-        _write_gains(out / "best_gains.yaml", cfg, opt.x, opt.fun, opt.iteration)
+        _write_history(history_path, opt.history, cfg.population)
+        _write_gains(out / "best_gains.yaml", cfg, opt.best_x, opt.best_cost, opt.nit)
         _atomic_write(ckpt, pickle.dumps({"config": asdict(cfg), "optimizer": opt.get_state(),
                                           "wall_s": wall_before + elapsed}))
-        log(f"[{cfg.controller}] iter {opt.iteration}/{cfg.iterations}  best {opt.fun:.6e}  "
+        log(f"[{cfg.controller}] iter {opt.nit}/{cfg.iterations}  best {opt.best_cost:.6e}  "
             f"evals {opt.nfev}  {rate:,.0f} evals/s  ({now - it_start:.2f} s/iter)  ETA {_fmt_time(eta)}")
         if on_iteration is not None:
             on_iteration(opt)
     wall = wall_before + (time.monotonic() - t0)
     result = {"controller": cfg.controller, "seed": cfg.seed, "population": cfg.population,
-              "iterations": cfg.iterations, "scenarios": list(cfg.scenarios), "best_cost": float(opt.fun),
-              "nfev": int(opt.nfev), "wall_s": wall, "x": [float(v) for v in opt.x],
+              "iterations": cfg.iterations, "scenarios": list(cfg.scenarios), "best_cost": float(opt.best_cost),
+              "nfev": int(opt.nfev), "wall_s": wall, "x": [float(v) for v in opt.best_x],
               "parameter_names": spec.full_names()}
     _atomic_write(out / "result.json", (json.dumps(result, indent=1) + "\n").encode())
     return result
@@ -163,9 +163,10 @@ def _config_yaml(cfg, spec, bounds):
     return yaml.safe_dump(d, sort_keys=False)
 
 
-def _write_history(path, history, nfev_history, wall):
-    lines = ["iteration,best_cost,nfev"] + [f"{i + 1},{c:.12e},{n}" for i, (c, n) in
-                                          enumerate(zip(history, nfev_history))]
+def _write_history(path, history, population):
+    # every COOA iteration makes `population` evaluations (the first one: the initial population)
+    lines = ["iteration,best_cost,nfev"] + [f"{i + 1},{c:.12e},{(i + 1) * population}"
+                                          for i, c in enumerate(history)]
     _atomic_write(path, ("\n".join(lines) + "\n").encode())
 
 
@@ -203,7 +204,8 @@ def _config_from_node(node) -> TuneConfig:
                          ("seed", d.seed), ("output_dir", d.output_dir), ("resume", d.resume),
                          ("scenarios", d.scenarios), ("bounds_file", d.bounds_file),
                          ("arm_params_file", d.arm_params_file), ("rho", d.rho),
-                         ("leader_selection", d.leader_selection), ("server_wait", d.server_wait),
+                         ("leader_selection", d.leader_selection),
+                         ("leader_evaluation", d.leader_evaluation), ("server_wait", d.server_wait),
                          ("record", d.record)):
         node.declare_parameter(key, default)
         p[key] = node.get_parameter(key).value
@@ -266,12 +268,12 @@ def main(args=None):
         msg = TuningProgress()
         msg.stamp = node.get_clock().now().to_msg()
         msg.controller = cfg.controller
-        msg.iteration = int(opt.iteration)
+        msg.iteration = int(opt.nit)
         msg.iterations = int(cfg.iterations)
-        msg.best_cost = float(opt.fun)
+        msg.best_cost = float(opt.best_cost)
         msg.evaluations = int(opt.nfev)
         msg.parameter_names = spec.full_names()
-        msg.best_parameters = [float(v) for v in opt.x]
+        msg.best_parameters = [float(v) for v in opt.best_x]
         pub.publish(msg)
 
     rc = 0
