@@ -25,6 +25,8 @@ class BatchClient:
         self.node = node
         self.timeout = timeout
         self._clients = {}
+        self.last_servers = None
+        self.on_servers_changed = None  # callback(list of names) when the set changes between batches
 
     def discover(self) -> list:
         """Names of the episode services currently visible."""
@@ -34,13 +36,24 @@ class BatchClient:
                 names.append(name)
         return sorted(names)
 
-    def wait_for_servers(self, timeout: float) -> list:
+    def ready_servers(self) -> list:
+        return [n for n in self.discover() if self._client(n).service_is_ready()]
+
+    def wait_for_servers(self, timeout: float, settle: float = 1.0) -> list:
+        """Wait up to ``timeout`` s for a first server, then ``settle`` s more for others to appear
+        (discovery is gradual: servers started together are seen one after another)."""
         deadline = time.monotonic() + timeout
-        while True:
-            names = [n for n in self.discover() if self._client(n).service_is_ready()]
-            if names or time.monotonic() >= deadline:
-                return names
-            time.sleep(0.1)
+        names = []
+        while not names and time.monotonic() < deadline:
+            names = self.ready_servers()
+            if not names:
+                time.sleep(0.1)
+        if names:
+            end = time.monotonic() + settle
+            while time.monotonic() < end:
+                time.sleep(0.1)
+                names = self.ready_servers()
+        return names
 
     def _client(self, name):
         from manipulator_interfaces.srv import EvaluateBatch
@@ -55,7 +68,11 @@ class BatchClient:
         from manipulator_interfaces.srv import EvaluateBatch
 
         X = np.asarray(X, dtype=np.float64)
-        servers = servers or [n for n in self.discover() if self._client(n).service_is_ready()]
+        servers = servers or self.ready_servers()
+        if servers != self.last_servers:
+            if self.last_servers is not None and self.on_servers_changed is not None:
+                self.on_servers_changed(servers)
+            self.last_servers = servers
         if not servers:
             raise EvaluationError("no episode server answers")
         n = X.shape[0]

@@ -124,7 +124,8 @@ def make_node(name=None, **kwargs):
                                             int(self.get_parameter("threads").value) or None)
             self.requests = 0
             self.srv = self.create_service(EvaluateBatch, "~/evaluate_batch", self.on_request)
-            self.get_logger().info(f"serving {self.srv.srv_name}")
+            self.service_name = self.get_fully_qualified_name().rstrip("/") + "/evaluate_batch"
+            self.get_logger().info(f"serving {self.service_name}")
 
         def on_request(self, request, response):
             self.requests += 1

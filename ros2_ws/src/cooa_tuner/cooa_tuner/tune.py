@@ -258,6 +258,7 @@ def main(args=None):
             log.error("the in-process episode server did not come up")
             return 1
     log.info(f"episode servers: {', '.join(servers)}")
+    client.on_servers_changed = lambda names: log.info(f"episode servers now: {', '.join(names) or 'none'}")
     pub = node.create_publisher(TuningProgress, "/tuning/progress", 10)
 
     def evaluate(X):

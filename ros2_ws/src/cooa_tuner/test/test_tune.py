@@ -1,0 +1,167 @@
+"""`tune` and `episode_server` through real ROS processes: kill and resume, several servers, bad
+requests. Uses the ROS_DOMAIN_ID of the test session (the Makefile gives each session its own)."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from cooa_tuner.tune import TuneConfig, run_tuning
+
+POP, ITERS = 8, 30
+
+
+def tune_cmd(out, extra=()):
+    return ["ros2", "run", "cooa_tuner", "tune", "--ros-args", "-p", "controller:=pid",
+            "-p", f"population:={POP}", "-p", f"iterations:={ITERS}", "-p", "seed:=7",
+            "-p", f"output_dir:={out}", "-p", "record:=false", "-p", "server_wait:=1.0", *extra]
+
+
+def run_ok(cmd, timeout=240):
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    return p
+
+
+@pytest.fixture(scope="module")
+def reference_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref")
+    p = run_ok(tune_cmd(out))
+    return out, json.loads((out / "result.json").read_text()), p.stdout + p.stderr
+
+
+def test_uninterrupted_run_writes_everything(reference_run):
+    out, res, log = reference_run
+    assert "starting one in-process" in log          # no server was running: it says so
+    assert res["nfev"] == POP * ITERS
+    hist = np.loadtxt(out / "history.csv", delimiter=",", skiprows=1)
+    assert hist.shape == (ITERS, 3)
+    assert np.all(np.diff(hist[:, 1]) <= 0)         # best cost never increases
+    assert hist[-1, 1] == pytest.approx(res["best_cost"], rel=1e-12)
+    gains = yaml.safe_load((out / "best_gains.yaml").read_text())
+    assert gains["controller"] == "pid"
+    cfg = yaml.safe_load((out / "config.yaml").read_text())
+    assert cfg["seed"] == 7 and cfg["population"] == POP
+    assert "ETA" in log and "evals/s" in log
+
+
+def test_sigkill_then_resume_equals_uninterrupted(reference_run, tmp_path):
+    _, ref, _ = reference_run
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(tune_cmd(out), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    hist = out / "history.csv"
+    deadline = time.monotonic() + 180
+    try:
+        while time.monotonic() < deadline:
+            if hist.exists() and len(hist.read_text().splitlines()) > 6:
+                break
+            assert proc.poll() is None, "tune ended before it could be killed"
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    done = len(hist.read_text().splitlines()) - 1
+    assert 5 <= done < ITERS, done
+    assert not (out / "result.json").exists()
+    p = run_ok(tune_cmd(out, ["-p", "resume:=true"]))
+    assert "resuming pid from iteration" in p.stdout + p.stderr
+    res = json.loads((out / "result.json").read_text())
+    assert res["best_cost"] == ref["best_cost"]
+    assert res["x"] == ref["x"]
+    assert res["nfev"] == ref["nfev"]
+
+
+def test_two_servers_give_the_same_result(reference_run, tmp_path):
+    _, ref, _ = reference_run
+    servers = [subprocess.Popen(["ros2", "run", "cooa_tuner", "episode_server", "--ros-args", "-r",
+                                 f"__node:=episode_server_test_{i}_{os.getpid()}"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+               for i in range(2)]
+    try:
+        out = tmp_path / "two"
+        p = run_ok(tune_cmd(out, ["-p", "server_wait:=20.0"]))
+        log = p.stdout + p.stderr
+        assert "in-process" not in log
+        assert log.count("episode_server_test_") >= 2   # both servers listed
+        res = json.loads((out / "result.json").read_text())
+        assert res["best_cost"] == ref["best_cost"] and res["x"] == ref["x"]
+    finally:
+        for s in servers:
+            os.killpg(s.pid, signal.SIGINT)
+        for s in servers:
+            try:
+                s.wait(10)
+            except subprocess.TimeoutExpired:
+                os.killpg(s.pid, signal.SIGKILL)
+
+
+def test_bad_tune_parameters_refused(tmp_path):
+    p = subprocess.run(tune_cmd(tmp_path, ["-p", "controller:=pd_plus"]), capture_output=True, text=True,
+                       timeout=60)
+    assert p.returncode == 2 and "unknown controller 'pd_plus'" in p.stderr
+    p = subprocess.run(tune_cmd(tmp_path, ["-p", "population:=1"]), capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "population" in p.stderr
+
+
+def test_run_tuning_never_crashes_on_diverging_candidates(tmp_path):
+    """A fitness returning inf/NaN for most candidates (diverged episodes) still finishes."""
+    calls = []
+
+    def evaluate(X):
+        calls.append(len(X))
+        c = np.sum(X, axis=1)
+        c[::2] = np.inf
+        c[1::3] = np.nan
+        return c
+
+    res = run_tuning(TuneConfig(controller="pid", population=6, iterations=4, seed=1, output_dir=str(tmp_path),
+                                record=False), evaluate, log=lambda *_: None)
+    assert np.isfinite(res["best_cost"]) and sum(calls) == 24
+
+
+def test_episode_service_refuses_bad_requests():
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from cooa_tuner.episode_server import make_node
+    from manipulator_interfaces.srv import EvaluateBatch
+
+    rclpy.init()
+    try:
+        server = make_node(name=f"episode_server_badreq_{os.getpid()}")
+        client_node = rclpy.create_node(f"badreq_client_{os.getpid()}")
+        ex = SingleThreadedExecutor()
+        ex.add_node(server)
+        ex.add_node(client_node)
+        cli = client_node.create_client(EvaluateBatch, server.service_name)
+        assert cli.wait_for_service(10.0)
+
+        def call(controller, n, params, scenarios):
+            req = EvaluateBatch.Request(controller=controller, num_candidates=n, parameters=params,
+                                        scenarios=scenarios)
+            fut = cli.call_async(req)
+            ex.spin_until_future_complete(fut, timeout_sec=60)
+            return fut.result()
+
+        good = [400.0, 100.0, 40.0, 20.0] * 3
+        r = call("pid", 1, good, ["train_ic1"])
+        assert r.success and len(r.costs) == 1 and np.isfinite(r.costs[0]) and r.episodes[0].itse > 0
+        assert np.isfinite(r.episodes[0].settling_time).any()     # small batches carry time responses
+        for args, needle in ((("nope", 1, good, ["train_ic1"]), "unknown controller"),
+                             (("pid", 1, good[:-1], ["train_ic1"]), "takes 12 parameters"),
+                             (("pid", 2, good, ["train_ic1"]), "need 24 values"),
+                             (("pid", 1, [float("nan")] + good[1:], ["train_ic1"]), "finite"),
+                             (("pid", 1, good, ["no_such"]), "unknown scenario"),
+                             (("pid", 1, good, []), "no scenarios")):
+            r = call(*args)
+            assert not r.success and needle in r.message, (args, r.message)
+        # still serving after the bad requests
+        assert call("pid", 1, good, ["train_ic2"]).success
+    finally:
+        rclpy.try_shutdown()
