@@ -15,8 +15,14 @@ export AMENT_PREFIX_PATH="${AMENT_PREFIX_PATH:+$AMENT_PREFIX_PATH:}$_ws_root/.ve
 # Keep DDS on this machine.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
-# numba's on-disk cache of compiled kernels (warm starts); kept out of the source tree.
-export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$_ws_root/.cache/numba}"
+# numba's on-disk cache of compiled kernels (warm starts), kept out of the source tree. numba does
+# not notice when a function called by a cached kernel changes, so the directory is keyed on a hash
+# of the packages' sources: any edit gives a fresh cache (tools/setup.sh prunes the old ones).
+if [ -z "${NUMBA_CACHE_DIR:-}" ]; then
+  _src_hash="$(cd "$_ws_root/ros2_ws/src" && find . -name '*.py' -not -path '*/test/*' -print0 | sort -z | xargs -0 cat | sha1sum | cut -c1-12)"
+  export NUMBA_CACHE_DIR="$_ws_root/.cache/numba/$_src_hash"
+  unset _src_hash
+fi
 # A minimal `ros2 run` where no real ros2cli exists (ros2cli is not on PyPI).
 if ! command -v ros2 >/dev/null 2>&1 || [ "$(command -v ros2)" = "$_ws_root/tools/bin/ros2" ]; then
   case ":$PATH:" in *":$_ws_root/tools/bin:"*) ;; *) export PATH="$_ws_root/tools/bin:$PATH" ;; esac

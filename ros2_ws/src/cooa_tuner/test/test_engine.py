@@ -119,13 +119,15 @@ def test_no_trajectory_memory_unless_asked():
     assert res.trajectories is None
 
 
-@pytest.mark.parametrize("controller", ["pid"])
+@pytest.mark.parametrize("controller", ["pid", "nn_pipd", "nn_pid", "elnn_pid"])
 def test_compiled_kernel_equals_the_same_source_run_as_numpy(controller, tmp_path):
     """The numba kernel and the plain-NumPy run of the same functions (NUMBA_DISABLE_JIT=1,
     vectorized over episodes) give the same ITSE: batching/indexing of the kernel is right."""
-    X = PID * np.random.default_rng(1).uniform(0.8, 1.2, size=(3, 12))
-    np.save(tmp_path / "X.npy", X)
+    from cooa_tuner.bench_support import candidates
+
     eng = EpisodeEngine(controller, short(["train_ic1", "train_ic2"], 0.5))
+    X = candidates(eng.spec, 3) * np.random.default_rng(1).uniform(0.8, 1.2, size=(3, eng.spec.dim))
+    np.save(tmp_path / "X.npy", X)
     itse = eng.evaluate(X).itse
     code = (
         "import numpy as np, sys\n"
