@@ -130,11 +130,25 @@ class ArmParams:
 # ----------------------------------------------------------------------------------------------
 
 @njit(cache=True, inline="always")
-def _mass_entries(q2, q3, arm):
+def _angles(q1, q2, q3):
+    """cos/sin of the joint angles and of their sums: six trigonometric calls, the sums by the
+    angle-addition identities (this is the engine's hot spot: five model evaluations per step)."""
+    c1, s1 = np.cos(q1), np.sin(q1)
+    c2, s2 = np.cos(q2), np.sin(q2)
+    c3, s3 = np.cos(q3), np.sin(q3)
+    c12 = c1 * c2 - s1 * s2
+    s12 = s1 * c2 + c1 * s2
+    c23 = c2 * c3 - s2 * s3
+    s23 = s2 * c3 + c2 * s3
+    c123 = c12 * c3 - s12 * s3
+    return c1, c2, c3, s2, s3, c12, c23, s23, c123
+
+
+@njit(cache=True, inline="always")
+def _mass_from(c2, c3, c23, arm):
     m2, m3 = arm[M2], arm[M3]
     l1, l2, l3 = arm[L1], arm[L2], arm[L3]
     m23 = m2 + m3
-    c2, c3, c23 = np.cos(q2), np.cos(q3), np.cos(q2 + q3)
     k12 = m23 * l1 * l2 * c2
     k13 = m3 * l1 * l3 * c23
     k23 = m3 * l2 * l3 * c3
@@ -148,11 +162,9 @@ def _mass_entries(q2, q3, arm):
 
 
 @njit(cache=True, inline="always")
-def bias_terms(q1, q2, q3, w1, w2, w3, arm):
-    """P + R + G (eqs. 25-35, typos fixed) at joint angles q and velocities w; a 3-tuple."""
+def _bias_from(w1, w2, w3, c1, s2, s3, c12, s23, c123, arm):
     m1, m2, m3 = arm[M1], arm[M2], arm[M3]
     l1, l2, l3, g = arm[L1], arm[L2], arm[L3], arm[GRAV]
-    s2, s3, s23 = np.sin(q2), np.sin(q3), np.sin(q2 + q3)
     a = (m2 + m3) * l1 * l2 * s2
     b = m3 * l1 * l3 * s23
     c = m3 * l2 * l3 * s3
@@ -163,10 +175,34 @@ def bias_terms(q1, q2, q3, w1, w2, w3, arm):
     h2 = ab * w1 * w1 - c * w3 * w3 - 2.0 * c * (w1 * w3 + w2 * w3)
     h3 = bc * w1 * w1 + c * w2 * w2 + 2.0 * c * w1 * w2
     # gravity (G), gravity along -y
-    g3 = m3 * g * l3 * np.cos(q1 + q2 + q3)
-    g2 = (m2 + m3) * g * l2 * np.cos(q1 + q2) + g3
-    g1 = (m1 + m2 + m3) * g * l1 * np.cos(q1) + g2
+    g3 = m3 * g * l3 * c123
+    g2 = (m2 + m3) * g * l2 * c12 + g3
+    g1 = (m1 + m2 + m3) * g * l1 * c1 + g2
     return h1 + g1, h2 + g2, h3 + g3
+
+
+@njit(cache=True, inline="always")
+def _mass_entries(q2, q3, arm):
+    """The six distinct entries d11, d12, d13, d22, d23, d33 of D(q) (eqs. 15-24)."""
+    c2, s2 = np.cos(q2), np.sin(q2)
+    c3, s3 = np.cos(q3), np.sin(q3)
+    return _mass_from(c2, c3, c2 * c3 - s2 * s3, arm)
+
+
+@njit(cache=True, inline="always")
+def bias_terms(q1, q2, q3, w1, w2, w3, arm):
+    """P + R + G (eqs. 25-35, typos fixed) at joint angles q and velocities w; a 3-tuple."""
+    c1, c2, c3, s2, s3, c12, c23, s23, c123 = _angles(q1, q2, q3)
+    return _bias_from(w1, w2, w3, c1, s2, s3, c12, s23, c123, arm)
+
+
+@njit(cache=True, inline="always")
+def mass_and_bias(q1, q2, q3, w1, w2, w3, arm):
+    """D(q)'s six entries and P + R + G with one set of trigonometric calls; a 9-tuple."""
+    c1, c2, c3, s2, s3, c12, c23, s23, c123 = _angles(q1, q2, q3)
+    d11, d12, d13, d22, d23, d33 = _mass_from(c2, c3, c23, arm)
+    h1, h2, h3 = _bias_from(w1, w2, w3, c1, s2, s3, c12, s23, c123, arm)
+    return d11, d12, d13, d22, d23, d33, h1, h2, h3
 
 
 @njit(cache=True, inline="always")
@@ -188,8 +224,7 @@ def solve_sym3(d11, d12, d13, d22, d23, d33, b1, b2, b3):
 @njit(cache=True, inline="always")
 def accel(q1, q2, q3, w1, w2, w3, t1, t2, t3, arm):
     """Joint accelerations D(q)^-1 (tau - P - R - G) (eq. 40); a 3-tuple."""
-    d11, d12, d13, d22, d23, d33 = _mass_entries(q2, q3, arm)
-    h1, h2, h3 = bias_terms(q1, q2, q3, w1, w2, w3, arm)
+    d11, d12, d13, d22, d23, d33, h1, h2, h3 = mass_and_bias(q1, q2, q3, w1, w2, w3, arm)
     return solve_sym3(d11, d12, d13, d22, d23, d33, t1 - h1, t2 - h2, t3 - h3)
 
 

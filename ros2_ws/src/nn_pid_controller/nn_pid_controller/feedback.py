@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from manipulator_sim.dynamics import _mass_entries, bias_terms, saturate
+from manipulator_sim.dynamics import mass_and_bias, saturate
 
 from .controllers import controller_step
 
@@ -23,8 +23,8 @@ from .controllers import controller_step
 @njit(cache=True)
 def computed_torque(q, qd, qdd_ref, v, arm_nominal, torque_limit, tau_out):
     """tau = D(q)(qdd_ref + v) + P + R + G on the nominal model, saturated; into ``tau_out``."""
-    d11, d12, d13, d22, d23, d33 = _mass_entries(q[1], q[2], arm_nominal)
-    h1, h2, h3 = bias_terms(q[0], q[1], q[2], qd[0], qd[1], qd[2], arm_nominal)
+    d11, d12, d13, d22, d23, d33, h1, h2, h3 = mass_and_bias(q[0], q[1], q[2], qd[0], qd[1], qd[2],
+                                                            arm_nominal)
     u1, u2, u3 = qdd_ref[0] + v[0], qdd_ref[1] + v[1], qdd_ref[2] + v[2]
     tau_out[0] = saturate(d11 * u1 + d12 * u2 + d13 * u3 + h1, torque_limit)
     tau_out[1] = saturate(d12 * u1 + d22 * u2 + d23 * u3 + h2, torque_limit)
