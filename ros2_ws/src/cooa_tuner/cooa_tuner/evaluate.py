@@ -237,6 +237,12 @@ def main(args=None):
     import rclpy
     from rclpy.node import Node
 
+    import signal
+
+    from . import mcap_io
+
+    # SIGTERM closes an open recording cleanly (SIGINT is rclpy's)
+    mcap_io.install_signal_handlers(signals=(signal.SIGTERM,))
     rclpy.init(args=args)
     node = Node("evaluate")
     for key, default in (("gains_file", ""), ("scenarios", DEFAULT_SCENARIOS), ("backend", "engine"),

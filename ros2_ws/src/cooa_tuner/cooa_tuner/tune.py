@@ -4,7 +4,7 @@
         -p seed:=1 -p output_dir:=runs/nn_pipd
 
 Writes into ``output_dir``: ``config.yaml`` (the run's configuration), ``history.csv`` (best cost per
-iteration), ``best_gains.yaml`` (loadable by the controller node; seed and command in its header),
+iteration), ``progress.jsonl`` (per iteration: best cost, evaluations, wall time, best parameters), ``best_gains.yaml`` (loadable by the controller node; seed and command in its header),
 ``checkpoint.pkl`` after every iteration (atomic replace), and at the end ``tuning.mcap`` (progress
 messages, the configuration, and the best candidate's training episodes at 1 kHz) and ``result.json``.
 Killed at any point (SIGKILL included) and restarted with ``-p resume:=true``, it loses at most the
@@ -35,6 +35,7 @@ from .cooa import Coot
 from .engine import RHO
 
 CHECKPOINT = "checkpoint.pkl"
+PROGRESS = "progress.jsonl"
 
 
 @dataclass
@@ -121,9 +122,12 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
                              f"seed {saved['config']['seed']}); use another output_dir or resume:=false")
         opt.set_state(saved["optimizer"])
         wall_before = saved.get("wall_s", 0.0)
+        _truncate_progress(out / PROGRESS, opt.nit)
         log(f"resuming {cfg.controller} from iteration {opt.nit}/{cfg.iterations} ({ckpt})")
-    elif cfg.resume:
-        log(f"resume requested but no checkpoint in {out}: starting from scratch")
+    else:
+        if cfg.resume:
+            log(f"resume requested but no checkpoint in {out}: starting from scratch")
+        (out / PROGRESS).unlink(missing_ok=True)
     (out / "config.yaml").write_text(_config_yaml(cfg, spec, bounds))
 
     t0 = time.monotonic()
@@ -137,6 +141,9 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
         rate = (opt.nfev - evals_at_start) / elapsed if elapsed > 0 else float("nan")
         eta = (cfg.iterations - opt.nit) * elapsed / max(opt.nit - nit_at_start, 1)
         # durable outputs first, then the checkpoint that points past them
+        _append_progress(out / PROGRESS, {"iteration": opt.nit, "best_cost": opt.best_cost, "nfev": opt.nfev,
+                                          "evals_per_s": rate, "time_ns": time.time_ns(),
+                                          "best_x": [float(v) for v in opt.best_x]})
         _write_history(history_path, opt.history, cfg.population)
         _write_gains(out / "best_gains.yaml", cfg, opt.best_x, opt.best_cost, opt.nit)
         _atomic_write(ckpt, pickle.dumps({"config": asdict(cfg), "optimizer": opt.get_state(),
@@ -152,6 +159,20 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
               "parameter_names": spec.full_names()}
     _atomic_write(out / "result.json", (json.dumps(result, indent=1) + "\n").encode())
     return result
+
+
+def _append_progress(path, row):
+    with open(path, "a") as f:
+        f.write(json.dumps(row) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def _truncate_progress(path, n):
+    """Keep the first n complete lines (iterations up to the checkpoint)."""
+    if path.is_file():
+        lines = path.read_text().splitlines()[:n]
+        _atomic_write(path, "".join(line + "\n" for line in lines).encode())
 
 
 def _config_yaml(cfg, spec, bounds):
@@ -230,6 +251,12 @@ def main(args=None):
     from . import episode_server
     from .batch_client import BatchClient, EvaluationError
 
+    import signal
+
+    from . import mcap_io
+
+    # SIGTERM closes an open recording cleanly (SIGINT is rclpy's)
+    mcap_io.install_signal_handlers(signals=(signal.SIGTERM,))
     rclpy.init(args=args)
     node = Node("cooa_tuner")
     try:
