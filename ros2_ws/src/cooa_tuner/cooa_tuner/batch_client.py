@@ -20,6 +20,10 @@ class EvaluationError(RuntimeError):
     pass
 
 
+class Interrupted(EvaluationError):
+    """The process is shutting down (SIGINT/SIGTERM) while a batch is in flight."""
+
+
 class BatchClient:
     def __init__(self, node, timeout: float = 300.0):
         self.node = node
@@ -97,8 +101,12 @@ class BatchClient:
             fut = self._client(srv).call_async(req)
             fut.add_done_callback(_done)
             futures.append((srv, idx, fut))
-        if not done.wait(self.timeout):
-            raise EvaluationError(f"episode servers did not answer within {self.timeout:.0f} s")
+        deadline = time.monotonic() + self.timeout
+        while not done.wait(0.1):
+            if not self.node.context.ok():
+                raise Interrupted("the ROS context was shut down (interrupted) while waiting for episode servers")
+            if time.monotonic() > deadline:
+                raise EvaluationError(f"episode servers did not answer within {self.timeout:.0f} s")
         costs = np.empty(n)
         episodes = [None] * n
         for srv, idx, fut in futures:

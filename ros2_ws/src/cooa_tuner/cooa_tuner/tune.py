@@ -249,7 +249,7 @@ def main(args=None):
     from manipulator_interfaces.msg import TuningProgress
 
     from . import episode_server
-    from .batch_client import BatchClient, EvaluationError
+    from .batch_client import BatchClient, EvaluationError, Interrupted
 
     import signal
 
@@ -314,12 +314,12 @@ def main(args=None):
 
             path = record_tuning_run(cfg.output_dir, arm_params_file=cfg.arm_params_file)
             log.info(f"recorded the best candidate's episodes and the progress to {path}")
+    except (KeyboardInterrupt, ExternalShutdownException, Interrupted):
+        log.info("interrupted: the checkpoint of the last finished iteration is kept; resume with -p resume:=true")
+        rc = 130
     except (EvaluationError, ValueError) as exc:
         log.error(str(exc))
         rc = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        log.info("interrupted: the checkpoint of the last finished iteration is kept; resume with -p resume:=true")
-        rc = 130
     finally:
         executor.shutdown(timeout_sec=1.0)
         if local is not None:

@@ -165,3 +165,24 @@ def test_episode_service_refuses_bad_requests():
         assert call("pid", 1, good, ["train_ic2"]).success
     finally:
         rclpy.try_shutdown()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_ends_tune_promptly_and_keeps_the_checkpoint(tmp_path, sig):
+    out = tmp_path / "sig"
+    proc = subprocess.Popen(tune_cmd(out), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True)
+    hist = out / "history.csv"
+    deadline = time.monotonic() + 180
+    try:
+        while not (hist.exists() and len(hist.read_text().splitlines()) > 3):
+            assert time.monotonic() < deadline and proc.poll() is None
+            time.sleep(0.05)
+        proc.send_signal(sig)
+        rc = proc.wait(20)          # must end well before the service timeout
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert rc != 0
+    assert (out / "checkpoint.pkl").is_file() and not (out / "result.json").exists()
