@@ -12,7 +12,8 @@ Backends:
   engine's to 1e-9 relative (a test asserts it).
 
 Prints a table and one JSON line (``{"controller": ..., "backend": ..., "scenarios": {name: {...}}}``);
-``-p output:=FILE.json`` also writes it to a file, ``-p record:=FILE.mcap`` records the episodes
+``-p output:=FILE.json`` also writes it to a file, ``-p scenarios_file:=FILE.yaml`` takes the
+scenarios from another file, ``-p record:=FILE.mcap`` records the episodes
 (engine backend only: written headless at 1 kHz with simulated time, without DDS; to record a graph
 run, run ``ros2 run cooa_tuner record`` beside it).
 """
@@ -24,7 +25,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -51,10 +51,10 @@ def _episode_dict(name, cost, itse, itse_j, c0, emax, diverged, steps, t, err):
             "steps": k}
 
 
-def evaluate_engine(gains_file, scenarios, arm_params_file="", record=""):
+def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenarios_file=""):
     g = load_gains(gains_file)
     arm = ArmParams.from_yaml(arm_params_file) if arm_params_file else ArmParams()
-    eng = EpisodeEngine(g.controller, scenarios, arm)
+    eng = EpisodeEngine(g.controller, scenarios, arm, scenarios_file=scenarios_file or None)
     res = eng.evaluate(g.vector[None, :], record=True)
     tt = res.trajectories
     out = {}
@@ -106,9 +106,10 @@ def _stop(proc):
             proc.wait()
 
 
-def run_graph_episode(gains_file, sc, node, arm_params_file="", timeout=None, log_dir=None, recorder=None):
+def run_graph_episode(gains_file, sc, node, executor, arm_params_file="", timeout=None, log_dir=None):
     """One scenario through the ROS graph (plant in lockstep + controller node, as processes).
-    ``node`` is an rclpy node of this process (spun in another thread) used to observe the run."""
+    ``node`` is an rclpy node of this process, spun here through ``executor``, that observes the
+    controller's ``tracking_error`` messages (error and command of every step)."""
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import JointState
 
@@ -117,44 +118,48 @@ def run_graph_episode(gains_file, sc, node, arm_params_file="", timeout=None, lo
     log_dir = Path(log_dir or os.environ.get("TMPDIR", "/tmp"))
     log_dir.mkdir(parents=True, exist_ok=True)
     records = {}
-    done = threading.Event()
     h_ns = int(round(sc.dt * 1e9))
 
     def on_err(msg):
         k = int(round((msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec) / h_ns))
         if k < n and k not in records:
             records[k] = (np.array(msg.position), np.array(msg.effort))
-            if len(records) == n:
-                done.set()
 
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-    sub = node.create_subscription(JointState, ns + topics.TRACKING_ERROR, on_err, qos)
-    ros2 = ["ros2", "run"]
+    err_topic = ns + topics.TRACKING_ERROR
+    sub = node.create_subscription(JointState, err_topic, on_err, qos)
     remap = ["-r", f"__ns:={ns}"]
-    plant_cmd = ros2 + ["manipulator_sim", "plant", "--ros-args"] + remap + _ros_args_for(sc, arm_params_file)
-    ctrl_cmd = ros2 + ["nn_pid_controller", "controller", "--ros-args"] + remap + [
+    plant_cmd = ["ros2", "run", "manipulator_sim", "plant", "--ros-args"] + remap + _ros_args_for(
+        sc, arm_params_file)
+    ctrl_cmd = ["ros2", "run", "nn_pid_controller", "controller", "--ros-args"] + remap + [
         "-p", f"gains_file:={gains_file}", "-p", "use_sim_time:=true", "-p", f"rate_hz:={1.0 / sc.dt}",
         "-p", f"torque_limit:={sc.torque_limit}"]
     if arm_params_file:
         ctrl_cmd += ["-p", f"arm_params_file:={arm_params_file}"]
     procs = []
-    try:
-        # the controller first, so it is listening when the plant publishes its first state
-        procs.append(_spawn(ctrl_cmd, log_dir / f"{ns.strip('/')}_controller.log"))
-        procs.append(_spawn(plant_cmd, log_dir / f"{ns.strip('/')}_plant.log"))
-        limit = timeout or (60.0 + n * 0.005)
-        t0 = time.monotonic()
-        while not done.wait(0.2):
-            if time.monotonic() - t0 > limit:
-                raise TimeoutError(f"scenario '{sc.name}': graph episode got {len(records)}/{n} steps in "
-                                   f"{limit:.0f} s (logs in {log_dir})")
+    tag = ns.strip("/")
+
+    def wait(cond, limit, what):
+        t_end = time.monotonic() + limit
+        while not cond():
+            executor.spin_once(timeout_sec=0.05)
             for p, _ in procs:
-                if p.poll() is not None and not done.is_set():
-                    time.sleep(0.5)
-                    if done.is_set():
-                        break
-                    raise RuntimeError(f"scenario '{sc.name}': a node exited early with code {p.returncode} "
-                                       f"after {len(records)}/{n} steps (logs in {log_dir})")
+                if p.poll() is not None and not cond():
+                    executor.spin_once(timeout_sec=0.5)
+                    if cond():
+                        return
+                    raise RuntimeError(f"scenario '{sc.name}': a node exited with code {p.returncode} "
+                                       f"while {what} ({len(records)}/{n} steps; logs {log_dir}/{tag}_*.log)")
+            if time.monotonic() > t_end:
+                raise TimeoutError(f"scenario '{sc.name}': timed out {what} ({len(records)}/{n} steps "
+                                   f"in {limit:.0f} s; logs {log_dir}/{tag}_*.log)")
+
+    try:
+        procs.append(_spawn(ctrl_cmd, log_dir / f"{tag}_controller.log"))
+        # the observer must be matched with the controller's publisher before the first step
+        wait(lambda: node.count_publishers(err_topic) > 0, 60.0, "waiting for the controller node")
+        procs.append(_spawn(plant_cmd, log_dir / f"{tag}_plant.log"))
+        wait(lambda: len(records) == n, timeout or (60.0 + n * 0.005), "running the episode")
     finally:
         for p, f in reversed(procs):
             _stop(p)
@@ -172,7 +177,7 @@ def run_graph_episode(gains_file, sc, node, arm_params_file="", timeout=None, lo
     return _episode_dict(sc.name, cost, itse, acc, c0, emax, False, n, np.arange(n) * sc.dt, err)
 
 
-def evaluate_graph(gains_file, scenarios, arm_params_file="", record=""):
+def evaluate_graph(gains_file, scenarios, arm_params_file="", record="", scenarios_file=""):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
@@ -181,19 +186,17 @@ def evaluate_graph(gains_file, scenarios, arm_params_file="", record=""):
         raise ValueError("parameter 'record' works with backend:=engine; to record a graph run, start "
                          "'ros2 run cooa_tuner record' beside it")
     g = load_gains(gains_file)
-    scs = get_scenarios(scenarios)
+    scs = get_scenarios(scenarios, scenarios_file or None)
     own = not rclpy.ok()
     if own:
         rclpy.init()
     node = Node(f"evaluate_observer_{os.getpid()}")
     ex = SingleThreadedExecutor()
     ex.add_node(node)
-    th = threading.Thread(target=ex.spin, daemon=True)
-    th.start()
     out = {}
     try:
         for sc in scs:
-            out[sc.name] = run_graph_episode(str(Path(gains_file).resolve()), sc, node, arm_params_file)
+            out[sc.name] = run_graph_episode(str(Path(gains_file).resolve()), sc, node, ex, arm_params_file)
     finally:
         ex.shutdown(timeout_sec=1.0)
         node.destroy_node()
@@ -218,14 +221,14 @@ def format_table(controller, backend, results) -> str:
     return "\n".join(lines)
 
 
-def run(gains_file, scenarios, backend="engine", arm_params_file="", record="", output=""):
+def run(gains_file, scenarios, backend="engine", arm_params_file="", record="", output="", scenarios_file=""):
     if backend not in ("engine", "graph"):
         raise ValueError(f"parameter 'backend' must be 'engine' or 'graph', got '{backend}'")
     if not gains_file:
         raise ValueError("parameter 'gains_file' is required")
-    get_scenarios(scenarios)  # validates names
+    get_scenarios(scenarios, scenarios_file or None)  # validates names and the file
     fn = evaluate_engine if backend == "engine" else evaluate_graph
-    controller, results = fn(gains_file, scenarios, arm_params_file, record)
+    controller, results = fn(gains_file, scenarios, arm_params_file, record, scenarios_file)
     doc = {"controller": controller, "backend": backend, "gains_file": str(gains_file), "scenarios": results}
     if output:
         Path(output).parent.mkdir(parents=True, exist_ok=True)
@@ -246,14 +249,14 @@ def main(args=None):
     rclpy.init(args=args)
     node = Node("evaluate")
     for key, default in (("gains_file", ""), ("scenarios", DEFAULT_SCENARIOS), ("backend", "engine"),
-                         ("arm_params_file", ""), ("record", ""), ("output", "")):
+                         ("arm_params_file", ""), ("record", ""), ("output", ""), ("scenarios_file", "")):
         node.declare_parameter(key, default)
     p = {k: node.get_parameter(k).value for k in ("gains_file", "scenarios", "backend", "arm_params_file",
-                                                  "record", "output")}
+                                                  "record", "output", "scenarios_file")}
     node.destroy_node()
     try:
         doc = run(p["gains_file"], list(p["scenarios"]), p["backend"], p["arm_params_file"], p["record"],
-                  p["output"])
+                  p["output"], p["scenarios_file"])
     except (ValueError, TimeoutError, RuntimeError) as exc:
         print(f"evaluate: {exc}", file=sys.stderr)
         rclpy.try_shutdown()

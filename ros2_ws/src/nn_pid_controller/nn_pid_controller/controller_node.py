@@ -6,7 +6,8 @@ Subscribes ``/joint_states``, and for every new state computes, with
     e = theta_r(t) - theta,  V = controller(e),  tau = sat(D(theta)(theta_r'' + V) + P + R + G)
 
 and publishes the torque command on ``/joint_torques`` (``std_msgs/Float64MultiArray``, the
-ros2_control forward-command convention), then the reference on ``/reference`` and the tracking error
+ros2_control forward-command convention, tagged in ``layout.dim[0].label`` with the stamp of the state
+it answers, as the plant's lockstep mode expects), then the reference on ``/reference`` and the tracking error
 on ``/tracking_error`` (types in :mod:`manipulator_sim.topics`) so a recording shows what it used.
 
 Time: t = (stamp - first stamp) of the JointState headers, rounded to whole control periods
@@ -107,6 +108,8 @@ def main(args=None):
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
 
+    from manipulator_sim.plant_node import make_command
+
     class ControllerNode(Node):
         def __init__(self):
             super().__init__("nn_pid_controller")
@@ -119,11 +122,13 @@ def main(args=None):
             gp = lambda n: self.get_parameter(n).value  # noqa: E731
             self.core = ControllerCore(gp("controller"), gp("gains_file"), gp("trajectory"),
                                        gp("arm_params_file"), gp("torque_limit"), gp("rate_hz"))
-            qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-            self.pub_tau = self.create_publisher(Float64MultiArray, topics.JOINT_TORQUES, qos)
-            self.pub_ref = self.create_publisher(JointState, topics.REFERENCE, qos)
-            self.pub_err = self.create_publisher(JointState, topics.TRACKING_ERROR, qos)
-            self.sub = self.create_subscription(JointState, topics.JOINT_STATES, self.on_state, qos)
+            qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+            # relative names: /joint_states etc. in the root namespace, remappable and namespaceable
+            rel = lambda name: name.lstrip("/")  # noqa: E731
+            self.pub_tau = self.create_publisher(Float64MultiArray, rel(topics.JOINT_TORQUES), qos)
+            self.pub_ref = self.create_publisher(JointState, rel(topics.REFERENCE), qos)
+            self.pub_err = self.create_publisher(JointState, rel(topics.TRACKING_ERROR), qos)
+            self.sub = self.create_subscription(JointState, rel(topics.JOINT_STATES), self.on_state, qos)
             self.bad = 0
             self.get_logger().info(f"controller '{self.core.spec.name}' ({self.core.spec.dim} parameters) "
                                    f"from {self.core.gains_file}")
@@ -148,9 +153,9 @@ def main(args=None):
                 return
             stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
             new, t, q_ref, qd_ref, qdd_ref = self.core.step(stamp_ns, *qq)
-            cmd = Float64MultiArray()
-            cmd.data = self.core.tau.tolist()
-            self.pub_tau.publish(cmd)
+            # tagged with the stamp it answers (the plant's lockstep convention), so a repeated
+            # answer can never be taken for the next step
+            self.pub_tau.publish(make_command(self.core.tau, msg.header.stamp))
             if not new:
                 return
             ref = JointState()
