@@ -321,7 +321,9 @@ def main(args=None):
         log.error(str(exc))
         rc = 1
     finally:
-        executor.shutdown(timeout_sec=1.0)
+        # stop the executor and wait for its thread before the nodes and the context go away
+        executor.shutdown(timeout_sec=5.0)
+        spin.join(timeout=5.0)
         if local is not None:
             local.destroy_node()
         node.destroy_node()
