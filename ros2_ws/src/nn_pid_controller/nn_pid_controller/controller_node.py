@@ -122,13 +122,16 @@ def main(args=None):
             gp = lambda n: self.get_parameter(n).value  # noqa: E731
             self.core = ControllerCore(gp("controller"), gp("gains_file"), gp("trajectory"),
                                        gp("arm_params_file"), gp("torque_limit"), gp("rate_hz"))
+            # states: only the newest matters (realtime: never work through a backlog; lockstep: the plant
+            # waits for each answer anyway); outputs: deep enough that a recorder misses nothing
+            state_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
             qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
             # relative names: /joint_states etc. in the root namespace, remappable and namespaceable
             rel = lambda name: name.lstrip("/")  # noqa: E731
             self.pub_tau = self.create_publisher(Float64MultiArray, rel(topics.JOINT_TORQUES), qos)
             self.pub_ref = self.create_publisher(JointState, rel(topics.REFERENCE), qos)
             self.pub_err = self.create_publisher(JointState, rel(topics.TRACKING_ERROR), qos)
-            self.sub = self.create_subscription(JointState, rel(topics.JOINT_STATES), self.on_state, qos)
+            self.sub = self.create_subscription(JointState, rel(topics.JOINT_STATES), self.on_state, state_qos)
             self.bad = 0
             self.get_logger().info(f"controller '{self.core.spec.name}' ({self.core.spec.dim} parameters) "
                                    f"from {self.core.gains_file}")
@@ -177,11 +180,24 @@ def main(args=None):
         print(f"controller: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
+    # the EventsExecutor driven by a spin_once loop keeps up with 1 kHz (the default executor does not;
+    # see ../shared/notes/ros2-jazzy-from-pypi.md)
     try:
-        rclpy.spin(node)
+        from rclpy.experimental import EventsExecutor
+
+        executor = EventsExecutor()
+    except ImportError:  # pragma: no cover - older rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
     return 0

@@ -1,0 +1,48 @@
+# The workspace on the official ROS 2 Jazzy image (Ubuntu 24.04, apt ROS, the full ros2 CLI).
+# Build from the repository root (the build context is the repository):
+#   docker compose -f docker/compose.yaml build
+#   docker build -f docker/Dockerfile -t nn-pid-manipulator:jazzy .
+FROM ros:jazzy
+
+SHELL ["/bin/bash", "-o", "pipefail", "-c"]
+ENV DEBIAN_FRONTEND=noninteractive \
+    PIP_BREAK_SYSTEM_PACKAGES=1 \
+    PIP_NO_CACHE_DIR=1 \
+    ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST \
+    RMW_IMPLEMENTATION=rmw_fastrtps_cpp \
+    NUMBA_CACHE_DIR=/ws/.numba-cache
+
+# Numerics from Ubuntu (the apt ROS packages are built against its numpy 1.26), message packages.
+RUN apt-get update && apt-get install -y --no-install-recommends \
+        python3-pip python3-numpy python3-scipy python3-yaml python3-psutil python3-matplotlib \
+        ros-jazzy-rmw-fastrtps-cpp ros-jazzy-visualization-msgs ros-jazzy-diagnostic-msgs \
+        ros-jazzy-rosgraph-msgs ros-jazzy-std-srvs \
+    && rm -rf /var/lib/apt/lists/*
+
+# Not packaged by Ubuntu: numba (kept on the distribution's numpy < 2) and MCAP recording.
+RUN pip3 install "numpy<2" "numba>=0.59" mcap mcap-ros2-support
+
+WORKDIR /ws
+COPY ros2_ws/src /ws/src
+
+# Remaining package.xml dependencies through rosdep, then the colcon build.
+RUN source /opt/ros/jazzy/setup.bash \
+    && apt-get update \
+    && rosdep update --rosdistro jazzy \
+    && rosdep install --from-paths src --ignore-src -y --rosdistro jazzy \
+    && rm -rf /var/lib/apt/lists/* \
+    && colcon build --event-handlers console_direct- --cmake-args -DBUILD_TESTING=OFF
+
+# Compile the plant's numba kernels once into the image's cache (fast first start).
+RUN source /ws/install/setup.bash \
+    && python3 -c "import numpy as np; from manipulator_sim import dynamics as d; \
+x = np.array([0., -0.7, -1., 0., 0., 0.]); o = np.empty(6); t = np.empty(3); \
+d.plant_step(x, np.zeros(3), 0.0, 1e-3, d.ArmParams().as_array(), 200.0, d.NO_DISTURBANCE, 100.0, o, t); \
+d.forward_kinematics_into(x[:3], d.ArmParams().as_array(), np.empty((3, 2)))"
+
+# Entry point: both setups sourced, then the command (exec: signals reach the node).
+RUN printf '%s\n' '#!/bin/bash' 'set -e' 'source /opt/ros/jazzy/setup.bash' \
+        'source /ws/install/setup.bash' 'exec "$@"' > /entrypoint.sh \
+    && chmod +x /entrypoint.sh
+ENTRYPOINT ["/entrypoint.sh"]
+CMD ["ros2", "run", "manipulator_sim", "plant", "--ros-args", "-p", "mode:=realtime"]

@@ -1,0 +1,202 @@
+"""Test helpers: the plant as a real subprocess (``ros2 run manipulator_sim plant``) and an rclpy test
+client in the test process (its own Context, so it never touches other tests' rclpy state).
+
+DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) in the domain given by ROS_DOMAIN_ID
+(the Makefile sets one per test session; without it one is derived from the process id).
+"""
+from __future__ import annotations
+
+import array
+import os
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def setup_environment() -> str:
+    os.environ.setdefault("ROS_DOMAIN_ID", str(os.getpid() % 100 + 1))
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ.setdefault("RCUTILS_LOGGING_BUFFERED_STREAM", "0")
+    return os.environ["ROS_DOMAIN_ID"]
+
+
+def ros2_executable() -> str:
+    exe = shutil.which("ros2")
+    if exe is None:
+        raise RuntimeError("no 'ros2' on PATH: run the tests in the shell of 'source tools/env.sh'")
+    return exe
+
+
+def format_param(v) -> str:
+    """A value for ``-p name:=value`` (arrays with one element type, floats with a decimal point)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ",".join(format_param(float(x)) for x in v) + "]"
+    return str(v)
+
+
+class PlantProcess:
+    """``ros2 run manipulator_sim plant --ros-args -p ...`` with stdout/stderr in files."""
+
+    def __init__(self, params: dict, log_dir: Path, name: str = "plant"):
+        log_dir = Path(log_dir)
+        log_dir.mkdir(parents=True, exist_ok=True)
+        self.out_path = log_dir / f"{name}.stdout"
+        self.err_path = log_dir / f"{name}.stderr"
+        cmd = [ros2_executable(), "run", "manipulator_sim", "plant", "--ros-args"]
+        for k, v in params.items():
+            cmd += ["-p", f"{k}:={format_param(v)}"]
+        self.cmd = cmd
+        self._out = open(self.out_path, "w")
+        self._err = open(self.err_path, "w")
+        self.proc = subprocess.Popen(cmd, stdout=self._out, stderr=self._err, start_new_session=True)
+
+    @property
+    def returncode(self):
+        return self.proc.poll()
+
+    def stderr(self) -> str:
+        return self.err_path.read_text()  # the child writes to the file directly
+
+    def wait(self, timeout: float) -> int:
+        return self.proc.wait(timeout)
+
+    def signal(self, sig) -> None:
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, sig)
+
+    def stop(self, timeout: float = 5.0) -> int:
+        """SIGINT, then SIGKILL after ``timeout``; returns the exit code."""
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, signal.SIGINT)
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait(5)
+            except ProcessLookupError:
+                pass
+        self._out.close()
+        self._err.close()
+        return self.proc.returncode
+
+
+def stamp_ns(stamp) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+class PlantClient:
+    """A controller-side node: publishes joint_torques, records joint_states and plant/timing,
+    calls reset_arm. ``responder(msg) -> tau or None`` answers every new JointState from inside the
+    subscription callback (the fastest round trip), tagging the command with the state's stamp."""
+
+    def __init__(self, name: str = "plant_test_client"):
+        import rclpy
+        from rclpy.experimental import EventsExecutor
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rclpy.signals import SignalHandlerOptions
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Float64MultiArray
+
+        from manipulator_interfaces.msg import PlantTiming
+        from manipulator_interfaces.srv import ResetArm
+
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node(name, context=self.ctx)
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.pub = self.node.create_publisher(Float64MultiArray, "joint_torques", qos)
+        self.states = []       # (stamp_ns, position, velocity, effort) in arrival order
+        self.timing = []
+        self.responder = None
+        self.sent = {}         # stamp_ns -> tau sent by the responder
+        self._last_answered = None
+        self.node.create_subscription(JointState, "joint_states", self._on_state, qos)
+        self.node.create_subscription(PlantTiming, "plant/timing", self.timing.append, 10)
+        from visualization_msgs.msg import MarkerArray
+
+        self.markers = []
+        self.node.create_subscription(MarkerArray, "arm_markers", self.markers.append, 10)
+        self.reset_client = self.node.create_client(ResetArm, "reset_arm")
+        self._ResetArm = ResetArm
+        self.executor = EventsExecutor(context=self.ctx)
+        self.executor.add_node(self.node)
+
+    # -- receiving -----------------------------------------------------------------------------
+    def _on_state(self, msg):
+        t = stamp_ns(msg.header.stamp)
+        self.states.append((t, np.array(msg.position), np.array(msg.velocity), np.array(msg.effort)))
+        if self.responder is None:
+            return
+        if t == self._last_answered:  # a resend of the state we answered: same command again
+            tau = self.sent.get(t)
+        else:
+            tau = self.responder(msg)
+            if tau is None:
+                return
+            self.sent[t] = tau
+            self._last_answered = t
+        self.send(tau, msg.header.stamp)
+
+    def spin_for(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=min(0.05, max(end - time.monotonic(), 0.001)))
+
+    def spin_until(self, predicate, timeout: float) -> bool:
+        end = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() > end:
+                return False
+            self.executor.spin_once(timeout_sec=0.05)
+        return True
+
+    def wait_for_state(self, n_before: int, timeout: float = 5.0):
+        """The first state received after ``n_before`` states, or None."""
+        if self.spin_until(lambda: len(self.states) > n_before, timeout):
+            return self.states[n_before]
+        return None
+
+    def wait_for_timing(self, predicate=lambda m: True, timeout: float = 5.0):
+        n0 = len(self.timing)
+        ok = self.spin_until(lambda: any(predicate(m) for m in self.timing[n0:]), timeout)
+        return next(m for m in self.timing[n0:] if predicate(m)) if ok else None
+
+    # -- sending -------------------------------------------------------------------------------
+    def send(self, tau, stamp=None, label=None) -> None:
+        from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+        from manipulator_sim.plant_node import command_tag
+
+        msg = Float64MultiArray()
+        msg.data = array.array("d", [float(v) for v in tau])
+        if label is None and stamp is not None:
+            label = command_tag(stamp.sec, stamp.nanosec)
+        if label is not None:
+            msg.layout.dim = [MultiArrayDimension(label=label, size=len(msg.data), stride=len(msg.data))]
+        self.pub.publish(msg)
+
+    def reset(self, position, velocity=(), timeout: float = 10.0):
+        if not self.reset_client.wait_for_service(timeout_sec=timeout):
+            raise TimeoutError("reset_arm service not available")
+        req = self._ResetArm.Request()
+        req.position = [float(v) for v in position]
+        req.velocity = [float(v) for v in velocity]
+        fut = self.reset_client.call_async(req)
+        if not self.spin_until(fut.done, timeout):
+            raise TimeoutError("reset_arm did not answer")
+        return fut.result()
+
+    def close(self) -> None:
+        try:
+            self.executor.remove_node(self.node)
+            self.node.destroy_node()
+        finally:
+            self.ctx.try_shutdown()

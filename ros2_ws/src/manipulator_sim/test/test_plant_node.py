@@ -1,0 +1,418 @@
+"""The plant node as a real process (``ros2 run manipulator_sim plant``) talking DDS on loopback to a
+test client in this process.
+
+Covered: lockstep stepping (exactly one step per command, states equal a direct ``plant_step`` loop
+with the same commands, two runs identical, the step rate), rejection of bad commands, stale tags,
+the reset service, divergence, invalid parameters, realtime mode (command hold, timing report) and
+clean shutdown on SIGINT/SIGTERM. Uses ROS_DOMAIN_ID from the environment.
+"""
+from __future__ import annotations
+
+import math
+import signal
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _plant_harness as H  # noqa: E402
+
+H.setup_environment()
+
+from manipulator_sim.dynamics import ArmParams, ThreeLinkArm, plant_step  # noqa: E402
+from manipulator_sim.markers import arm_markers, joint_positions  # noqa: E402
+from manipulator_sim.plant_node import (ConfigError, check_command, command_tag,  # noqa: E402
+                                        parse_config, step_stamp_ns)
+from manipulator_sim.scenarios import Disturbance  # noqa: E402
+
+pytestmark = pytest.mark.timeout(120)
+
+RATE = 1000.0
+H_STEP = 1.0 / RATE
+MS = 1_000_000
+ARM = ArmParams()
+ARM_VEC = ARM.as_array()
+NO_DIST = Disturbance.from_value("none").as_array()
+MODEL = ThreeLinkArm(ARM)
+
+
+# ----------------------------------------------------------------------------------------------
+# fixtures
+# ----------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def log_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("plant_logs")
+
+
+@pytest.fixture(scope="module")
+def client():
+    c = H.PlantClient()
+    yield c
+    c.close()
+
+
+@pytest.fixture(scope="module")
+def lockstep_plant(log_dir, client):
+    p = H.PlantProcess({"mode": "lockstep", "rate_hz": RATE, "timing_period_s": 0.2,
+                        "lockstep_resend_s": 0.5, "marker_rate_hz": 30.0}, log_dir, "lockstep")
+    try:
+        if client.wait_for_state(0, timeout=30) is None:
+            pytest.fail(f"lockstep plant published no state within 30 s; stderr:\n{p.stderr()}")
+        yield p
+    finally:
+        p.stop()
+
+
+def start_episode(client, q0, v0=(0.0, 0.0, 0.0)):
+    """Reset the plant to (q0, v0) and wait for its step-0 state; returns the index of that state."""
+    client.responder = None
+    n0 = len(client.states)
+    res = client.reset(q0, v0)
+    assert res.success, res.message
+    ok = client.spin_until(lambda: any(s[0] == 0 and np.array_equal(s[1], q0)
+                                       for s in client.states[n0:]), 5.0)
+    assert ok, "no step-0 state after reset"
+    return next(i for i in range(n0, len(client.states)) if client.states[i][0] == 0)
+
+
+def policy(q_hold, k_amp=0.05):
+    """A deterministic computed-torque PD around q_hold plus a small excitation (varies with k)."""
+    q_hold = np.asarray(q_hold, dtype=np.float64)
+
+    def tau(msg):
+        q, qd = np.asarray(msg.position), np.asarray(msg.velocity)
+        k = H.stamp_ns(msg.header.stamp) // MS
+        u = 25.0 * (q_hold - q) - 10.0 * qd
+        return (MODEL.mass_matrix(q) @ u + MODEL.bias(q, qd)
+                + k_amp * np.array([math.sin(0.01 * k), math.cos(0.013 * k), math.sin(0.017 * k)]))
+    return tau
+
+
+def run_lockstep(client, n_steps, responder, timeout=30.0):
+    """Answer every state up to step n_steps - 1 with ``responder``; returns ({k: state}, {k: tau},
+    wall seconds from the first command to state n_steps)."""
+    final = step_stamp_ns(n_steps, RATE)
+    client.sent.clear()
+    client._last_answered = None
+    first = {}
+
+    def answer(msg):
+        t = H.stamp_ns(msg.header.stamp)
+        if t >= final:
+            return None
+        first.setdefault("t", time.perf_counter())
+        return responder(msg)
+
+    n0 = len(client.states)
+    client.responder = answer
+    ok = client.spin_until(lambda: any(s[0] == final for s in client.states[n0:]), timeout)
+    t_end = time.perf_counter()
+    client.responder = None
+    assert ok, f"lockstep stalled: {len({s[0] for s in client.states[n0:]})} distinct states of {n_steps + 1}"
+    states = {}
+    for t, pos, vel, eff in client.states[n0:]:
+        k, rem = divmod(t, MS)
+        assert rem == 0, f"stamp {t} ns is not a multiple of the step"
+        if k in states:  # a resend: must be the very same state
+            assert all(np.array_equal(a, b) for a, b in zip(states[k], (pos, vel, eff))), f"step {k} differs on resend"
+        states[k] = (pos, vel, eff)
+    sent = {t // MS: np.asarray(tau, dtype=np.float64) for t, tau in client.sent.items()}
+    return states, sent, t_end - first["t"]
+
+
+def replay(x0, commands, n_steps, torque_limit=200.0, max_velocity=100.0):
+    """The direct plant_step loop: states 1..n_steps and applied torques."""
+    x = np.asarray(x0, dtype=np.float64).copy()
+    xo, ta = np.empty(6), np.empty(3)
+    out = {}
+    for k in range(n_steps):
+        ok = plant_step(x, commands[k], k * H_STEP, H_STEP, ARM_VEC, torque_limit, NO_DIST, max_velocity, xo, ta)
+        assert ok
+        out[k + 1] = (xo[:3].copy(), xo[3:].copy(), ta.copy())
+        x = xo.copy()
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+# pure functions (no processes)
+# ----------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("values, param", [
+    ({"mode": "fly"}, "mode"),
+    ({"rate_hz": 0}, "rate_hz"),
+    ({"rate_hz": -5.0}, "rate_hz"),
+    ({"rate_hz": "fast"}, "rate_hz"),
+    ({"initial_position": [0.0, 1.0]}, "initial_position"),
+    ({"initial_position": [0.0, float("nan"), 1.0]}, "initial_position"),
+    ({"torque_limit": 0.0}, "torque_limit"),
+    ({"disturbance": "wind"}, "disturbance"),
+    ({"payload_scale": -1.0}, "payload_scale"),
+    ({"max_velocity": 0.0}, "max_velocity"),
+    ({"duration": -1.0}, "duration"),
+    ({"marker_rate_hz": -1.0}, "marker_rate_hz"),
+    ({"lockstep_resend_s": 0.0}, "lockstep_resend_s"),
+    ({"arm_params_file": "/nonexistent/arm.yaml"}, "arm_params_file"),
+    ({"rt_priority": 100}, "rt_priority"),
+])
+def test_parse_config_names_the_parameter(values, param):
+    with pytest.raises(ConfigError) as exc:
+        parse_config(values)
+    assert exc.value.param == param and f"'{param}'" in str(exc.value)
+
+
+def test_parse_config_defaults_and_steps():
+    cfg = parse_config({})
+    assert cfg.mode == "realtime" and cfg.rate_hz == 1000.0 and cfg.h == 1e-3
+    assert cfg.initial_state.tolist() == [0.0, -0.7, -1.0, 0.0, 0.0, 0.0]
+    assert cfg.marker_every == 33 and cfg.n_steps == 0
+    cfg = parse_config({"duration": 10.0, "disturbance": "paper", "payload_scale": 1.1, "rate_hz": 500})
+    assert cfg.n_steps == 5000 and cfg.disturbance.tolist() == [1.0, 100.0, 2.0, 6.0]
+    assert cfg.arm_params.masses[2] == pytest.approx(0.11)
+
+
+def test_check_command_and_tag():
+    assert check_command([1.0, 2.0, 3.0]) == (1.0, 2.0, 3.0)
+    for bad in ([], [1.0, 2.0], [1.0, 2.0, 3.0, 4.0], [math.nan, 0, 0], [0, math.inf, 0], [0, 0, -math.inf]):
+        assert isinstance(check_command(bad), str)
+    assert command_tag(3, 5_000_000) == "stamp:3.005000000"
+    assert step_stamp_ns(1234, 1000.0) == 1234 * MS
+
+
+def test_arm_markers_structure():
+    from visualization_msgs.msg import Marker
+
+    q = np.array([0.2, -0.5, -0.8])
+    path = [(0.1, 0.2), (0.3, 0.4), (0.5, 0.6)]
+    arr = arm_markers(q, ARM, "world", 1_500_000_000, path)
+    links, joints, ee, trail = arr.markers
+    assert [m.id for m in arr.markers] == [0, 1, 2, 3]
+    assert links.type == Marker.LINE_STRIP and joints.type == Marker.SPHERE_LIST
+    assert ee.type == Marker.SPHERE and trail.type == Marker.LINE_STRIP
+    jp = joint_positions(q, ARM)
+    assert [(p.x, p.y) for p in links.points] == [tuple(r) for r in jp]
+    assert (ee.pose.position.x, ee.pose.position.y) == tuple(jp[3])
+    assert [(p.x, p.y) for p in trail.points] == path
+    assert all(m.header.frame_id == "world" and m.header.stamp.sec == 1 and m.header.stamp.nanosec == 500_000_000
+               for m in arr.markers)
+
+
+# ----------------------------------------------------------------------------------------------
+# lockstep
+# ----------------------------------------------------------------------------------------------
+
+def test_lockstep_matches_direct_loop_and_is_deterministic(lockstep_plant, client, record_property):
+    q0 = [0.1, -0.6, -0.9]
+    n = 1500
+    x0 = np.array([*q0, 0.0, 0.0, 0.0])
+    before = client.wait_for_timing(timeout=3.0)
+    assert before is not None and before.mode == "lockstep"
+
+    start_episode(client, q0)
+    states1, sent1, wall1 = run_lockstep(client, n, policy(q0))
+    start_episode(client, q0)
+    states2, sent2, wall2 = run_lockstep(client, n, policy(q0))
+
+    # every step 0..n exactly once (resends are identical copies), one command per step
+    assert sorted(states1) == list(range(n + 1)) and sorted(states2) == list(range(n + 1))
+    assert sorted(sent1) == list(range(n))
+    # two runs: identical states, bit for bit
+    for k in range(n + 1):
+        assert all(np.array_equal(a, b) for a, b in zip(states1[k], states2[k])), f"runs differ at step {k}"
+    # the direct plant_step loop with the same commands
+    ref = replay(x0, sent1, n)
+    worst = 0.0
+    for k in range(1, n + 1):
+        for got, exp in zip(states1[k], ref[k]):
+            worst = max(worst, float(np.max(np.abs(got - exp))))
+    assert worst <= 1e-12, f"plant states deviate from plant_step by {worst}"
+    assert np.array_equal(states1[0][0], q0) and np.array_equal(states1[0][2], np.zeros(3))
+
+    # the plant counted exactly 2 n steps over the two episodes
+    after = client.wait_for_timing(lambda m: m.steps >= before.steps + 2 * n, timeout=3.0)
+    assert after is not None and after.steps == before.steps + 2 * n
+
+    rate = n / max(wall1, wall2)
+    record_property("lockstep_steps_per_s", round(rate, 1))
+    print(f"\nlockstep: {n} steps in {wall1:.3f} s and {wall2:.3f} s -> {n / wall1:.0f} and "
+          f"{n / wall2:.0f} steps/s (max |deviation| from plant_step {worst:g})")
+    assert rate >= 300.0, f"lockstep rate {rate:.0f} steps/s below 300"
+
+
+def test_lockstep_markers_follow_the_state(lockstep_plant, client):
+    # the previous test stepped 2 x 1500 steps; markers come every 33rd step
+    assert client.spin_until(lambda: len(client.markers) > 0, 3.0), "no MarkerArray on arm_markers"
+    m = client.markers[-1]
+    k, rem = divmod(H.stamp_ns(m.markers[0].header.stamp), MS)
+    assert rem == 0 and k % 33 == 0
+    state = next(s for s in reversed(client.states) if s[0] == k * MS)
+    jp = joint_positions(state[1], ARM)
+    assert [(p.x, p.y) for p in m.markers[0].points] == [tuple(r) for r in jp]
+    assert len(m.markers[3].points) > 1
+
+
+def test_bad_commands_are_rejected(lockstep_plant, client):
+    q0 = [0.0, -0.7, -1.0]
+    start_episode(client, q0)
+    r0 = client.wait_for_timing(timeout=3.0).rejected_commands
+    n0 = len(client.states)
+    from builtin_interfaces.msg import Time
+
+    stamp0 = Time(sec=0, nanosec=0)
+    bad = [[math.nan, 0.0, 0.0], [0.0, math.inf, 0.0], [0.0, 0.0, -math.inf], [1.0, 2.0], [], [1.0, 2.0, 3.0, 4.0]]
+    for i, tau in enumerate(bad):
+        client.send(tau, stamp0 if i % 2 else None)
+    # a valid command with the tag of another step: stale, ignored (not counted as rejected)
+    client.send([0.5, 0.5, 0.5], label=command_tag(0, 7 * MS))
+    client.spin_for(0.4)
+    assert all(s[0] == 0 for s in client.states[n0:]), "a bad or stale command advanced the plant"
+    t = client.wait_for_timing(lambda m: m.rejected_commands >= r0 + len(bad), timeout=3.0)
+    assert t is not None, "rejected_commands did not increase"
+    client.spin_for(0.3)
+    assert client.timing[-1].rejected_commands == r0 + len(bad)
+    assert "rejected torque command" in lockstep_plant.stderr()
+
+    # the state is unaffected: the next valid (untagged) command steps from q0 as plant_step does
+    tau = np.array([0.1, 0.0, -0.1])
+    n1 = len(client.states)
+    client.send(tau)
+    assert client.spin_until(lambda: any(s[0] == MS for s in client.states[n1:]), 3.0)
+    got = next(s for s in client.states[n1:] if s[0] == MS)
+    exp = replay([*q0, 0, 0, 0], {0: tau}, 1)[1]
+    assert all(np.array_equal(a, b) for a, b in zip(got[1:], exp))
+
+
+def test_reset_service(lockstep_plant, client):
+    start_episode(client, [0.0, -0.7, -1.0])
+    run_lockstep(client, 5, policy([0.0, -0.7, -1.0]))
+    p, v = [0.3, -0.4, -0.5], [0.1, 0.0, -0.1]
+    n0 = len(client.states)
+    res = client.reset(p, v)
+    assert res.success, res.message
+    assert client.spin_until(lambda: any(s[0] == 0 for s in client.states[n0:]), 3.0)
+    s = next(s for s in client.states[n0:] if s[0] == 0)
+    assert s[1].tolist() == p and s[2].tolist() == v and s[3].tolist() == [0.0, 0.0, 0.0]
+
+    for pos, vel, word in (([0.1, 0.2], [], "position"), ([0.1, 0.2, 0.3], [1.0], "velocity"),
+                           ([math.nan, 0.0, 0.0], [], "finite"), ([0.0, 0.0, 0.0], [0.0, math.inf, 0.0], "finite")):
+        res = client.reset(pos, vel)
+        assert not res.success and word in res.message, res.message
+    # the refused resets changed nothing: one command steps from (p, v)
+    tau = np.array([0.0, 0.2, 0.0])
+    n1 = len(client.states)
+    client.send(tau)
+    assert client.spin_until(lambda: any(s[0] == MS for s in client.states[n1:]), 3.0)
+    got = next(s for s in client.states[n1:] if s[0] == MS)
+    exp = replay([*p, *v], {0: tau}, 1)[1]
+    assert all(np.array_equal(a, b) for a, b in zip(got[1:], exp))
+
+
+def test_divergence_stops_the_episode_and_reset_restarts(lockstep_plant, client):
+    start_episode(client, [0.0, -0.7, -1.0])
+    n0 = len(client.states)
+    client.sent.clear()
+    client._last_answered = None
+    client.responder = lambda msg: [5.0, -5.0, 5.0]  # spins up past max_velocity in ~0.1 s
+    ok = client.spin_until(lambda: "episode diverged" in lockstep_plant.stderr(), 10.0)
+    client.responder = None
+    assert ok, "no divergence error logged"
+    client.spin_for(0.2)
+    n1 = len(client.states)
+    client.spin_for(0.8)  # longer than lockstep_resend_s: a diverged plant does not resend either
+    assert len(client.states) == n1, "the plant kept publishing after diverging"
+    pub = client.states[n0:]
+    assert len(pub) >= 2
+    assert all(np.all(np.isfinite(s[2])) and np.max(np.abs(s[2])) <= 100.0 for s in pub), "garbage published"
+    err = lockstep_plant.stderr()
+    assert "max_velocity" in err and "reset_arm" in err
+    assert lockstep_plant.returncode is None, "the plant exited instead of staying up"
+    # reset starts a new episode
+    start_episode(client, [0.0, -0.7, -1.0])
+    n2 = len(client.states)
+    client.send([0.0, 0.0, 0.0])
+    assert client.spin_until(lambda: any(s[0] == MS for s in client.states[n2:]), 3.0)
+
+
+def test_lockstep_sigint_exits_cleanly(lockstep_plant):
+    rc = lockstep_plant.stop()
+    assert rc == 0
+    assert "Traceback" not in lockstep_plant.stderr()
+
+
+# ----------------------------------------------------------------------------------------------
+# invalid parameters: refuse to start, name the parameter, no traceback
+# ----------------------------------------------------------------------------------------------
+
+def test_invalid_parameters_refuse_to_start(tmp_path):
+    neg = tmp_path / "negative_mass.yaml"
+    neg.write_text("arm:\n  masses: [0.1, -0.1, 0.1]\n  lengths: [0.8, 0.4, 0.2]\n  gravity: 9.81\n")
+    zero = tmp_path / "zero_length.yaml"
+    zero.write_text("masses: [0.1, 0.1, 0.1]\nlengths: [0.8, 0.0, 0.2]\n")
+    cases = [
+        ({"mode": "fly"}, ["'mode'"]),
+        ({"rate_hz": 0.0}, ["'rate_hz'"]),
+        ({"rate_hz": -100.0}, ["'rate_hz'"]),
+        ({"initial_position": [0.0, -0.7]}, ["'initial_position'"]),
+        ({"arm_params_file": str(neg)}, ["'arm_params_file'", "masses[1]"]),
+        ({"arm_params_file": str(zero)}, ["'arm_params_file'", "lengths[1]"]),
+        ({"torque_limit": -1.0}, ["'torque_limit'"]),
+        ({"disturbance": "wind"}, ["'disturbance'"]),
+        ({"payload_scale": 0.0}, ["'payload_scale'"]),
+    ]
+    procs = [H.PlantProcess({"mode": "lockstep", **params}, tmp_path, f"bad{i}") for i, (params, _) in enumerate(cases)]
+    try:
+        for p, (params, words) in zip(procs, cases):
+            rc = p.wait(60)
+            err = p.stderr()
+            assert rc not in (0, None), f"{params}: exit code {rc}"
+            for w in words:
+                assert w in err, f"{params}: {w} not in stderr:\n{err}"
+            assert "Traceback" not in err, err
+    finally:
+        for p in procs:
+            p.stop()
+
+
+# ----------------------------------------------------------------------------------------------
+# realtime
+# ----------------------------------------------------------------------------------------------
+
+def test_realtime_holds_command_rejects_bad_and_stops_on_sigterm(log_dir, record_property):
+    p = H.PlantProcess({"mode": "realtime", "rate_hz": RATE, "timing_period_s": 0.3,
+                        "marker_rate_hz": 30.0}, log_dir, "realtime")
+    c = H.PlantClient("plant_test_client_rt")
+    try:
+        assert c.wait_for_state(0, timeout=30) is not None, p.stderr()
+        c.spin_for(0.5)
+        n0, t0 = len(c.states), time.monotonic()
+        c.spin_for(1.0)
+        stamps = np.array([s[0] for s in c.states[n0:]])
+        rate = (len(stamps) - 1) / ((stamps[-1] - stamps[0]) / 1e9)
+        print(f"\nrealtime: {len(stamps)} states in {time.monotonic() - t0:.2f} s at the client, "
+              f"{rate:.1f} Hz by stamps")
+        record_property("realtime_rate_hz_1s", round(rate, 1))
+        assert rate > 500.0
+        # no integration before the first command: the initial state, zero effort
+        assert all(s[1].tolist() == [0.0, -0.7, -1.0] and not s[2].any() and not s[3].any() for s in c.states)
+        tau = [0.5, 0.2, -0.1]
+        c.send(tau)
+        assert c.spin_until(lambda: c.states[-1][3].tolist() == tau, 2.0), "command not applied"
+        t = c.wait_for_timing(timeout=2.0)
+        assert t.mode == "realtime" and t.achieved_rate_hz > 500.0
+        r0 = t.rejected_commands
+        for bad in ([math.nan, 0.0, 0.0], [1.0], []):
+            c.send(bad)
+        assert c.wait_for_timing(lambda m: m.rejected_commands == r0 + 3, timeout=3.0) is not None
+        c.spin_for(0.1)
+        assert c.states[-1][3].tolist() == tau, "the last valid command did not hold"
+        assert all(np.all(np.isfinite(s[1])) for s in c.states)
+        p.signal(signal.SIGTERM)
+        rc = p.wait(10)
+        assert rc == 0
+        assert "Traceback" not in p.stderr()
+    finally:
+        p.stop()
+        c.close()
