@@ -252,3 +252,15 @@ class EpisodeEngine:
 
 def default_threads() -> int:
     return int(os.environ.get("NUMBA_NUM_THREADS", os.cpu_count() or 1))
+
+
+def make_fitness(controller: str = "nn_pipd", scenarios=TRAINING_SCENARIOS, bounds_file: str = ""):
+    """``(fun, bounds)`` of the training cost of ``controller``, for ``tools/compare_optimizers
+    --fitness cooa_tuner.engine:make_fitness --fitness-kwargs '{"controller": "pid"}'``."""
+    eng = EpisodeEngine(controller, list(scenarios))
+    overrides = None
+    if bounds_file:
+        from nn_pid_controller.gains import load_bounds
+
+        overrides = load_bounds(bounds_file, eng.spec)
+    return eng.cost, eng.spec.bounds(overrides)
