@@ -501,6 +501,24 @@ def _leave(entered: bool):
             _raise_for_signal(signum)
 
 
+def cli_start(argv, parse_args):
+    """Common start of the ``record`` and ``replay`` commands: parse ``argv`` (program name first,
+    ROS arguments allowed) with ``parse_args`` and turn SIGINT/SIGTERM into a stop flag. Returns
+    ``(args, stop)``; ``stop["signal"]`` is the signal number once one arrived."""
+    from rclpy.utilities import remove_ros_args
+
+    argv = list(sys.argv if argv is None else argv)
+    args = parse_args(remove_ros_args(argv)[1:])
+    stop = {"signal": None}
+
+    def on_signal(signum, frame):
+        stop["signal"] = signum
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    return args, stop
+
+
 def install_signal_handlers(signals=(signal.SIGINT, signal.SIGTERM)):
     """Make SIGINT raise KeyboardInterrupt and SIGTERM raise SystemExit(128+15) -- deferred while a
     recorder is in the middle of a write or a close -- so that ``with McapRecorder(...)`` blocks and the

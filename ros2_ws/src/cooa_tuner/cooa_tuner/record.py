@@ -94,18 +94,7 @@ def adapted_qos(publisher_infos, depth: int):
 
 def main(argv=None) -> int:
     """``argv``: the full command line (program name first), ROS arguments (--ros-args ...) allowed."""
-    from rclpy.utilities import remove_ros_args
-
-    argv = list(sys.argv if argv is None else argv)
-    args = parse_args(remove_ros_args(argv)[1:])
-
-    stop = {"signal": None}
-
-    def on_signal(signum, frame):
-        stop["signal"] = signum
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    args, stop = mcap_io.cli_start(argv, parse_args)
 
     import rclpy
     from rclpy.node import Node

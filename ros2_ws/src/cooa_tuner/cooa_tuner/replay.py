@@ -24,7 +24,6 @@ SIGINT / SIGTERM stop the replay (exit 0).
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import time
 import warnings
@@ -127,18 +126,7 @@ class _Markers:
 
 
 def main(argv=None) -> int:
-    from rclpy.utilities import remove_ros_args
-
-    argv = list(sys.argv if argv is None else argv)
-    args = parse_args(remove_ros_args(argv)[1:])
-
-    stop = {"signal": None}
-
-    def on_signal(signum, frame):
-        stop["signal"] = signum
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    args, stop = mcap_io.cli_start(argv, parse_args)
 
     # -- the file: everything that can be wrong with it is reported before ROS starts -----------------
     try:

@@ -111,15 +111,9 @@ class ArmParams:
 
         A top-level ``arm:`` key is also accepted, so the same file can hold other sections.
         """
-        import yaml
+        from .yaml_io import read_yaml
 
-        p = Path(path)
-        if not p.is_file():
-            raise ValueError(f"arm_params_file '{path}' does not exist")
-        try:
-            data = yaml.safe_load(p.read_text())
-        except yaml.YAMLError as exc:
-            raise ValueError(f"arm_params_file '{path}' is not valid YAML: {exc}") from None
+        data = read_yaml(path, f"arm_params_file '{path}'")
         if isinstance(data, dict) and "arm" in data:
             data = data["arm"]
         return cls.from_dict(data, source=f"arm_params_file '{path}'")

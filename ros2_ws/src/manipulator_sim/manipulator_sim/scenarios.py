@@ -28,6 +28,7 @@ import numpy as np
 
 from .dynamics import DEFAULT_DT, DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, ArmParams
 from .trajectories import Trajectory, load_trajectory
+from .yaml_io import parse_yaml
 
 
 def _number(v, what: str) -> float:
@@ -117,7 +118,6 @@ _FIELDS = {"initial_position", "disturbance", "payload_scale", "trajectory", "du
 
 def load_scenarios(path=None) -> dict:
     """All scenarios of a YAML file (default: the built-in set), as ``{name: Scenario}``."""
-    import yaml
 
     if path is None:
         text = resources.files("manipulator_sim").joinpath("config/scenarios.yaml").read_text()
@@ -127,10 +127,7 @@ def load_scenarios(path=None) -> dict:
         if not p.is_file():
             raise ValueError(f"scenarios file '{path}' does not exist")
         text, source = p.read_text(), f"scenarios file '{path}'"
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{source} is not valid YAML: {exc}") from None
+    data = parse_yaml(text, source)
     if not isinstance(data, dict) or not isinstance(data.get("scenarios"), dict):
         raise ValueError(f"{source}: expected a top-level 'scenarios:' mapping")
     out = {}

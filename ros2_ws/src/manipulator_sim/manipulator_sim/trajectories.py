@@ -190,15 +190,10 @@ def load_trajectory(spec) -> Trajectory:
         return trajectory_from_dict(spec)
     if spec in (None, "", "default"):
         return default_trajectory()
-    import yaml
+    from .yaml_io import read_yaml
 
-    p = Path(str(spec))
-    if not p.is_file():
-        raise ValueError(f"trajectory '{spec}' is neither 'default' nor an existing YAML file")
-    try:
-        data = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"trajectory file '{spec}' is not valid YAML: {exc}") from None
+    data = read_yaml(spec, f"trajectory file '{spec}'",
+                     missing=f"trajectory '{spec}' is neither 'default' nor an existing YAML file")
     if isinstance(data, dict) and "trajectory" in data:
         data = data["trajectory"]
     return trajectory_from_dict(data, source=f"trajectory file '{spec}'")

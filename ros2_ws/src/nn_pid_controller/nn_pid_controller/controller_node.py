@@ -23,7 +23,6 @@ Parameters: ``controller`` ('' = the one named in the gains file), ``gains_file`
 from __future__ import annotations
 
 import sys
-from importlib import resources
 
 import numpy as np
 
@@ -33,12 +32,11 @@ from manipulator_sim.trajectories import load_trajectory
 
 from .controllers import get_spec
 from .feedback import control_step
-from .gains import load_gains
+from .gains import default_gains_path, load_gains
 
 
 def default_gains_file(controller: str) -> str:
-    get_spec(controller)
-    path = resources.files("nn_pid_controller").joinpath(f"config/{controller}_default.yaml")
+    path = default_gains_path(controller)
     if not path.is_file():
         raise ValueError(f"no default gains file for controller '{controller}' ({path}); give gains_file")
     return str(path)

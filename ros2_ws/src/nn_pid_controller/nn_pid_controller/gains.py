@@ -29,6 +29,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from manipulator_sim.yaml_io import read_yaml
+
 from .controllers import JOINTS, ControllerSpec, check_vector, get_spec
 
 _TOP_KEYS = {"controller", "header", "bounds", *JOINTS}
@@ -66,14 +68,8 @@ def default_gains_path(controller: str) -> Path:
 
 
 def _read_yaml(path, what: str) -> tuple:
-    p = Path(path)
     src = f"{what} '{path}'"
-    if not p.is_file():
-        raise ValueError(f"{src} does not exist")
-    try:
-        data = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{src} is not valid YAML: {exc}") from None
+    data = read_yaml(path, src)
     if not isinstance(data, dict):
         raise ValueError(f"{src}: expected a mapping at the top level, got "
                          f"{type(data).__name__ if data is not None else 'an empty file'}")
