@@ -20,14 +20,21 @@ class EvaluationError(RuntimeError):
     pass
 
 
+class NoServers(EvaluationError):
+    """No (live) episode server is visible."""
+
+
 class Interrupted(EvaluationError):
     """The process is shutting down (SIGINT/SIGTERM) while a batch is in flight."""
 
 
 class BatchClient:
-    def __init__(self, node, timeout: float = 300.0):
+    def __init__(self, node, call_timeout: float = 60.0, dead_ttl: float = 60.0):
         self.node = node
-        self.timeout = timeout
+        self.call_timeout = float(call_timeout)
+        self.dead_ttl = float(dead_ttl)
+        self._dead = {}
+        self.on_server_failed = None   # callback(name, n_candidates) when a server does not answer
         self._clients = {}
         self.last_servers = None
         self.on_servers_changed = None  # callback(list of names) when the set changes between batches
@@ -49,14 +56,14 @@ class BatchClient:
         deadline = time.monotonic() + timeout
         names = []
         while not names and time.monotonic() < deadline:
-            names = self.ready_servers()
+            names = self.live_servers()
             if not names:
                 time.sleep(0.1)
         if names:
             end = time.monotonic() + settle
             while time.monotonic() < end:
                 time.sleep(0.1)
-                names = self.ready_servers()
+                names = self.live_servers()
         return names
 
     def _client(self, name):
@@ -66,57 +73,81 @@ class BatchClient:
             self._clients[name] = self.node.create_client(EvaluateBatch, name)
         return self._clients[name]
 
+    def live_servers(self) -> list:
+        """Ready servers, without those that recently failed to answer (see :meth:`evaluate`)."""
+        now = time.monotonic()
+        self._dead = {k: v for k, v in self._dead.items() if v > now}
+        return [s for s in self.ready_servers() if s not in self._dead]
+
     def evaluate(self, controller: str, X, scenarios, servers=None):
         """Evaluate the rows of X; returns ``(costs (N,), episodes list of EpisodeMetrics, n_servers)``.
-        The executor spinning ``self.node`` must run in another thread."""
+        The executor spinning ``self.node`` must run in another thread.
+
+        A server that does not answer within ``call_timeout`` (killed, host gone: DDS discovery keeps a
+        dead server visible until its lease expires) is set aside for ``dead_ttl`` seconds and its
+        slice is sent to the others; without any server left, :class:`NoServers` is raised. A server
+        that answers ``success: false`` (a bad request) raises :class:`EvaluationError` at once."""
         from manipulator_interfaces.srv import EvaluateBatch
 
         X = np.asarray(X, dtype=np.float64)
-        servers = servers or self.ready_servers()
-        if servers != self.last_servers:
-            if self.last_servers is not None and self.on_servers_changed is not None:
-                self.on_servers_changed(servers)
-            self.last_servers = servers
-        if not servers:
-            raise EvaluationError("no episode server answers")
         n = X.shape[0]
-        parts = [p for p in np.array_split(np.arange(n), min(len(servers), max(n, 1))) if p.size]
-        futures = []
-        done = threading.Event()
-        pending = [len(parts)]
-        lock = threading.Lock()
-
-        def _done(_):
-            with lock:
-                pending[0] -= 1
-                if pending[0] == 0:
-                    done.set()
-
-        for srv, idx in zip(servers, parts):
-            req = EvaluateBatch.Request()
-            req.controller = controller
-            req.num_candidates = int(idx.size)
-            req.parameters = X[idx].reshape(-1).tolist()
-            req.scenarios = list(scenarios)
-            fut = self._client(srv).call_async(req)
-            fut.add_done_callback(_done)
-            futures.append((srv, idx, fut))
-        deadline = time.monotonic() + self.timeout
-        while not done.wait(0.1):
-            if not self.node.context.ok():
-                raise Interrupted("the ROS context was shut down (interrupted) while waiting for episode servers")
-            if time.monotonic() > deadline:
-                raise EvaluationError(f"episode servers did not answer within {self.timeout:.0f} s")
+        m = len(scenarios)
         costs = np.empty(n)
         episodes = [None] * n
-        for srv, idx, fut in futures:
-            resp = fut.result()
-            if resp is None:
-                raise EvaluationError(f"{srv}: no response ({fut.exception()})")
-            if not resp.success:
-                raise EvaluationError(f"{srv}: {resp.message}")
-            costs[idx] = np.asarray(resp.costs, dtype=np.float64)
-            m = len(scenarios)
-            for r, i in enumerate(idx):
-                episodes[i] = resp.episodes[r * m:(r + 1) * m]
-        return costs, episodes, len(parts)
+        todo = np.arange(n)
+        used = 0
+        while todo.size:
+            live = list(servers) if servers else self.live_servers()
+            if live != self.last_servers:
+                if self.last_servers is not None and self.on_servers_changed is not None:
+                    self.on_servers_changed(live)
+                self.last_servers = live
+            if not live:
+                raise NoServers("no episode server answers")
+            parts = [p for p in np.array_split(todo, min(len(live), todo.size)) if p.size]
+            used = max(used, len(parts))
+            done = threading.Event()
+            pending = [len(parts)]
+            lock = threading.Lock()
+
+            def _done(_):
+                with lock:
+                    pending[0] -= 1
+                    if pending[0] == 0:
+                        done.set()
+
+            futures = []
+            for srv, idx in zip(live, parts):
+                req = EvaluateBatch.Request()
+                req.controller = controller
+                req.num_candidates = int(idx.size)
+                req.parameters = X[idx].reshape(-1).tolist()
+                req.scenarios = list(scenarios)
+                fut = self._client(srv).call_async(req)
+                fut.add_done_callback(_done)
+                futures.append((srv, idx, fut))
+            deadline = time.monotonic() + self.call_timeout
+            while not done.wait(0.1):
+                if not self.node.context.ok():
+                    raise Interrupted("the ROS context was shut down (interrupted) while waiting for episode servers")
+                if time.monotonic() > deadline:
+                    break
+            retry = []
+            for srv, idx, fut in futures:
+                resp = fut.result() if fut.done() else None
+                if resp is None:
+                    if not fut.done():
+                        self._client(srv).remove_pending_request(fut)
+                    self._dead[srv] = time.monotonic() + self.dead_ttl
+                    if self.on_server_failed is not None:
+                        self.on_server_failed(srv, idx.size)
+                    retry.append(idx)
+                    continue
+                if not resp.success:
+                    raise EvaluationError(f"{srv}: {resp.message}")
+                costs[idx] = np.asarray(resp.costs, dtype=np.float64)
+                for r, i in enumerate(idx):
+                    episodes[i] = resp.episodes[r * m:(r + 1) * m]
+            todo = np.concatenate(retry) if retry else np.arange(0)
+            servers = None  # a retry goes to whoever is still alive
+        return costs, episodes, used

@@ -11,8 +11,10 @@ Killed at any point (SIGKILL included) and restarted with ``-p resume:=true``, i
 iteration in flight and ends with the same result as an uninterrupted run of the same seed.
 
 Every evaluation is a call of the ``EvaluateBatch`` service; with several episode servers on the domain
-each population is split across them (same result as one server). When none answers within
-``server_wait`` seconds, ``tune`` starts one in-process and says so.
+each population is split across them (same result as one server); a server that does not answer
+within ``call_timeout`` seconds (killed, host gone) is set aside and its share goes to the others.
+When none answers within ``server_wait`` seconds (or none is left), ``tune`` starts one in-process
+and says so.
 """
 from __future__ import annotations
 
@@ -53,6 +55,7 @@ class TuneConfig:
     leader_selection: str = "index"
     leader_evaluation: str = "sequential"
     server_wait: float = 3.0
+    call_timeout: float = 120.0
     record: bool = True
     command: str = ""
 
@@ -227,6 +230,7 @@ def _config_from_node(node) -> TuneConfig:
                          ("arm_params_file", d.arm_params_file), ("rho", d.rho),
                          ("leader_selection", d.leader_selection),
                          ("leader_evaluation", d.leader_evaluation), ("server_wait", d.server_wait),
+                         ("call_timeout", d.call_timeout),
                          ("record", d.record)):
         node.declare_parameter(key, default)
         p[key] = node.get_parameter(key).value
@@ -249,7 +253,7 @@ def main(args=None):
     from manipulator_interfaces.msg import TuningProgress
 
     from . import episode_server
-    from .batch_client import BatchClient, EvaluationError, Interrupted
+    from .batch_client import BatchClient, EvaluationError, Interrupted, NoServers
 
     import signal
 
@@ -273,24 +277,35 @@ def main(args=None):
     executor.add_node(node)
     spin = threading.Thread(target=executor.spin, daemon=True)
     spin.start()
-    client = BatchClient(node)
-    servers = client.wait_for_servers(cfg.server_wait)
-    local = None
-    if not servers:
+    client = BatchClient(node, call_timeout=cfg.call_timeout)
+    client.on_server_failed = lambda name, k: log.warning(
+        f"{name} did not answer within {cfg.call_timeout:.0f} s: its {k} candidates go to the other servers")
+    local = {"node": None}
+
+    def start_local():
         log.info("no episode server answers on this ROS domain: starting one in-process")
-        local = episode_server.make_node(name=f"episode_server_tune_{os.getpid()}")
-        executor.add_node(local)
-        servers = client.wait_for_servers(30.0)
-        if not servers:
-            log.error("the in-process episode server did not come up")
-            return 1
-    log.info(f"episode servers: {', '.join(servers)}")
+        local["node"] = episode_server.make_node(name=f"episode_server_tune_{os.getpid()}")
+        executor.add_node(local["node"])
+        t_end = time.monotonic() + 30.0
+        while local["node"].service_name not in client.live_servers():
+            if time.monotonic() > t_end:
+                raise EvaluationError("the in-process episode server did not come up")
+            time.sleep(0.1)
+
+    servers = client.wait_for_servers(cfg.server_wait)
+    if servers:
+        log.info(f"episode servers: {', '.join(servers)}")
     client.on_servers_changed = lambda names: log.info(f"episode servers now: {', '.join(names) or 'none'}")
     pub = node.create_publisher(TuningProgress, "/tuning/progress", 10)
 
     def evaluate(X):
-        costs, _, _ = client.evaluate(cfg.controller, X, cfg.scenarios)
-        return costs
+        try:
+            return client.evaluate(cfg.controller, X, cfg.scenarios)[0]
+        except NoServers:
+            if local["node"] is not None:
+                raise
+            start_local()
+            return client.evaluate(cfg.controller, X, cfg.scenarios)[0]
 
     def on_iteration(opt):
         msg = TuningProgress()
@@ -324,8 +339,8 @@ def main(args=None):
         # stop the executor and wait for its thread before the nodes and the context go away
         executor.shutdown(timeout_sec=5.0)
         spin.join(timeout=5.0)
-        if local is not None:
-            local.destroy_node()
+        if local["node"] is not None:
+            local["node"].destroy_node()
         node.destroy_node()
         rclpy.try_shutdown()
     return rc

@@ -19,7 +19,8 @@ POP, ITERS = 8, 30
 def tune_cmd(out, extra=()):
     return ["ros2", "run", "cooa_tuner", "tune", "--ros-args", "-p", "controller:=pid",
             "-p", f"population:={POP}", "-p", f"iterations:={ITERS}", "-p", "seed:=7",
-            "-p", f"output_dir:={out}", "-p", "record:=false", "-p", "server_wait:=1.0", *extra]
+            "-p", f"output_dir:={out}", "-p", "record:=false", "-p", "server_wait:=1.0",
+            "-p", "call_timeout:=5.0", *extra]
 
 
 def run_ok(cmd, timeout=240):
@@ -99,6 +100,31 @@ def test_two_servers_give_the_same_result(reference_run, tmp_path):
                 s.wait(10)
             except subprocess.TimeoutExpired:
                 os.killpg(s.pid, signal.SIGKILL)
+
+
+def test_a_killed_server_is_detected_and_its_work_moves(reference_run, tmp_path):
+    """SIGKILL leaves a server visible in DDS discovery until its lease expires: tune must notice that
+    it does not answer, give its share to a live server, and still get the reference result."""
+    _, ref, _ = reference_run
+    name = f"episode_server_doomed_{os.getpid()}"
+    srv = subprocess.Popen(["ros2", "run", "cooa_tuner", "episode_server", "--ros-args", "-r", f"__node:={name}"],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    try:
+        for line in srv.stdout:             # wait until it serves, then kill it without a goodbye
+            if "serving" in line:
+                break
+        os.killpg(srv.pid, signal.SIGKILL)
+        srv.wait()
+        out = tmp_path / "failover"
+        p = run_ok(tune_cmd(out, ["-p", "server_wait:=3.0"]))
+    finally:
+        if srv.poll() is None:
+            os.killpg(srv.pid, signal.SIGKILL)
+    log = p.stdout + p.stderr
+    res = json.loads((out / "result.json").read_text())
+    assert res["best_cost"] == ref["best_cost"] and res["x"] == ref["x"]
+    if name in log:                         # it was still visible: the failover must have happened
+        assert "did not answer within 5 s" in log and "starting one in-process" in log
 
 
 def test_bad_tune_parameters_refused(tmp_path):
