@@ -126,7 +126,10 @@ def _subscribe(ros, name, topic, clock=True, markers_topic=None):
 
     node = ros.node(name)
     got = {"js": [], "clock": [], "markers": []}
-    node.create_subscription(JointState, topic, lambda m: got["js"].append((time.monotonic(), m)),
+    # time of each message = its DDS source timestamp (when replay published it), not the time it
+    # arrived here: delivery bunches up on a loaded machine, publication does not
+    node.create_subscription(JointState, topic,
+                             lambda m, info: got["js"].append((info["source_timestamp"] * 1e-9, m)),
                              QoSProfile(depth=1000))
     if clock:
         node.create_subscription(Clock, "/clock",
