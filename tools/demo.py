@@ -5,7 +5,8 @@
    (it starts an episode server in-process when none is running);
 2. the tuned controller evaluated on every scenario through the ROS graph (plant node in lockstep +
    controller node, `evaluate -p backend:=graph`), with a results table;
-3. the same gains through the batch engine, to show that both backends agree.
+3. the same gains through the batch engine, to show that both backends agree;
+4. the committed paper-scale gains of the same controller (config/tuned/), for comparison.
 
 Override with environment variables: DEMO_CONTROLLER, DEMO_POPULATION, DEMO_ITERATIONS, DEMO_OUT.
 """
@@ -54,6 +55,17 @@ def main():
         rel = abs(g["itse"] - e["itse"]) / abs(e["itse"])
         worst = max(worst, rel)
         print(f"{name:<18} {g['itse']:>14.6e} {e['itse']:>14.6e} {rel:>10.1e}")
+    tuned = ROOT / "ros2_ws/src/cooa_tuner/cooa_tuner/config/tuned" / f"{controller}.yaml"
+    if tuned.is_file():
+        print(f"\nFor comparison, the committed paper-scale gains ({tuned.relative_to(ROOT)}, population 100,"
+              f" 500 iterations), through the engine:")
+        run(["ros2", "run", "cooa_tuner", "evaluate", "--ros-args", "-p", f"gains_file:={tuned}",
+             "-p", f"scenarios:={scenarios}", "-p", "backend:=engine", "-p", f"output:={out / 'evaluate_tuned.json'}"],
+            stdout=subprocess.PIPE, text=True, check=True)
+        doc = json.loads((out / "evaluate_tuned.json").read_text())["scenarios"]
+        print(f"{'scenario':<18} {'short run':>14} {'paper-scale':>14}")
+        for name, e in results["engine"].items():
+            print(f"{name:<18} {e['itse']:>14.6e} {doc[name]['itse']:>14.6e}")
     print(f"\ndemo finished in {time.monotonic() - t0:.0f} s; outputs in {out}")
     return 0 if worst <= 1e-9 else 1
 
