@@ -61,7 +61,7 @@ def main():
               f" 500 iterations), through the engine:")
         run(["ros2", "run", "cooa_tuner", "evaluate", "--ros-args", "-p", f"gains_file:={tuned}",
              "-p", f"scenarios:={scenarios}", "-p", "backend:=engine", "-p", f"output:={out / 'evaluate_tuned.json'}"],
-            stdout=subprocess.PIPE, text=True, check=True)
+            stdout=subprocess.PIPE, text=True)
         doc = json.loads((out / "evaluate_tuned.json").read_text())["scenarios"]
         print(f"{'scenario':<18} {'short run':>14} {'paper-scale':>14}")
         for name, e in results["engine"].items():
