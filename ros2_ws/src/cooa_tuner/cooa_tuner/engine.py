@@ -20,7 +20,6 @@ first run on a machine pays the compilation.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -249,9 +248,6 @@ class EpisodeEngine:
 
     __call__ = cost
 
-
-def default_threads() -> int:
-    return int(os.environ.get("NUMBA_NUM_THREADS", os.cpu_count() or 1))
 
 
 def make_fitness(controller: str = "nn_pipd", scenarios=TRAINING_SCENARIOS, bounds_file: str = ""):

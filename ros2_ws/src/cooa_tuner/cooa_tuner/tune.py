@@ -18,7 +18,6 @@ and says so.
 """
 from __future__ import annotations
 
-import csv
 import json
 import math
 import os
@@ -209,12 +208,6 @@ def _write_gains(path, cfg, x, cost, iteration):
 def _default_command(cfg):
     return (f"ros2 run cooa_tuner tune --ros-args -p controller:={cfg.controller} -p population:={cfg.population} "
             f"-p iterations:={cfg.iterations} -p seed:={cfg.seed} -p output_dir:={cfg.output_dir}")
-
-
-def read_history(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return np.array([float(r["best_cost"]) for r in rows]), np.array([int(r["nfev"]) for r in rows])
 
 
 # ----------------------------------------------------------------------------------------------

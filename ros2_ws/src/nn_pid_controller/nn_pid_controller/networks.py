@@ -112,7 +112,6 @@ p, pp in [0, 0.9] and vc, vvc in [-0.03, 0.03] every Gershgorin disc lies inside
 are stable over the whole box (an unstable context grows exponentially whatever the error does).
 Feed-forward signs are fixed as for NN-PIPD (the same odd-H symmetry argument).
 """
-import math
 
 import numpy as np
 from numba import njit

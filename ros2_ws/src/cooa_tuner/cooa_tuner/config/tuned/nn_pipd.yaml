@@ -9,10 +9,10 @@
 # training_scenarios: ['train_ic1', 'train_ic2']
 # training_cost: 1.6903567687705137e-05
 # command: ros2 run cooa_tuner tune --ros-args -p controller:=nn_pipd -p population:=100 -p iterations:=500 -p seed:=1 -p output_dir:=runs/reproduce/tune/nn_pipd
-# tuning_wall_s: 354.7
-# tuning_wall_time: 5 min 55 s
-# study_wall_s: 32.2
-# study_wall_time: 0 min 32 s
+# tuning_wall_s: 279.6
+# tuning_wall_time: 4 min 40 s
+# study_wall_s: 1164.5
+# study_wall_time: 19 min 25 s
 # study: runs/reproduce
 # reproduced_by: make reproduce (tools/reproduce.py)
 controller: nn_pipd
@@ -28,10 +28,10 @@ header:
   - train_ic2
   training_cost: 1.6903567687705137e-05
   command: ros2 run cooa_tuner tune --ros-args -p controller:=nn_pipd -p population:=100 -p iterations:=500 -p seed:=1 -p output_dir:=runs/reproduce/tune/nn_pipd
-  tuning_wall_s: 354.7
-  tuning_wall_time: 5 min 55 s
-  study_wall_s: 32.2
-  study_wall_time: 0 min 32 s
+  tuning_wall_s: 279.6
+  tuning_wall_time: 4 min 40 s
+  study_wall_s: 1164.5
+  study_wall_time: 19 min 25 s
   study: runs/reproduce
   reproduced_by: make reproduce (tools/reproduce.py)
 joint1:

@@ -9,10 +9,10 @@
 # training_scenarios: ['train_ic1', 'train_ic2']
 # training_cost: 3.6527561628011144e-05
 # command: ros2 run cooa_tuner tune --ros-args -p controller:=pid -p population:=100 -p iterations:=500 -p seed:=1 -p output_dir:=runs/reproduce/tune/pid
-# tuning_wall_s: 340.6
-# tuning_wall_time: 5 min 41 s
-# study_wall_s: 32.5
-# study_wall_time: 0 min 32 s
+# tuning_wall_s: 247.7
+# tuning_wall_time: 4 min 08 s
+# study_wall_s: 1164.8
+# study_wall_time: 19 min 25 s
 # study: runs/reproduce
 # reproduced_by: make reproduce (tools/reproduce.py)
 controller: pid
@@ -28,10 +28,10 @@ header:
   - train_ic2
   training_cost: 3.6527561628011144e-05
   command: ros2 run cooa_tuner tune --ros-args -p controller:=pid -p population:=100 -p iterations:=500 -p seed:=1 -p output_dir:=runs/reproduce/tune/pid
-  tuning_wall_s: 340.6
-  tuning_wall_time: 5 min 41 s
-  study_wall_s: 32.5
-  study_wall_time: 0 min 32 s
+  tuning_wall_s: 247.7
+  tuning_wall_time: 4 min 08 s
+  study_wall_s: 1164.8
+  study_wall_time: 19 min 25 s
   study: runs/reproduce
   reproduced_by: make reproduce (tools/reproduce.py)
 joint1:
