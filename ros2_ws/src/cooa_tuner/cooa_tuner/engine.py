@@ -145,10 +145,9 @@ class EpisodeEngine:
         self.spec = controller if isinstance(controller, ControllerSpec) else get_spec(controller)
         if isinstance(scenarios, str):
             scenarios = [scenarios]
-        self.scenarios: list[Scenario] = [s if isinstance(s, Scenario) else None for s in scenarios]
         names = [s for s in scenarios if not isinstance(s, Scenario)]
-        loaded = iter(get_scenarios(names, scenarios_file)) if names else iter(())
-        self.scenarios = [s if s is not None else next(loaded) for s in self.scenarios]
+        loaded = iter(get_scenarios(names, scenarios_file) if names else ())
+        self.scenarios: list[Scenario] = [s if isinstance(s, Scenario) else next(loaded) for s in scenarios]
         if not self.scenarios:
             raise ValueError("at least one scenario is needed")
         self.arm_nominal = arm_nominal or ArmParams()

@@ -43,7 +43,7 @@ DEFAULT_SCENARIOS = list(TRAINING_SCENARIOS) + list(ROBUSTNESS_SCENARIOS)
 
 def _episode_dict(name, cost, itse, itse_j, c0, emax, diverged, steps, t, err):
     k = int(steps)
-    rise, over, settle = time_response(t[:k], err[:k]) if err is not None else ([math.nan] * 3,) * 3
+    rise, over, settle = time_response(t[:k], err[:k])
     f = lambda a: [None if not math.isfinite(float(v)) else float(v) for v in a]  # noqa: E731
     return {"scenario": name, "cost": None if not math.isfinite(cost) else float(cost), "itse": float(itse),
             "itse_per_joint": f(itse_j), "sign_changes": int(c0), "max_abs_error": f(emax),

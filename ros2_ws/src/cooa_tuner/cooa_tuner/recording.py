@@ -64,6 +64,24 @@ def record_batch(path, res, metadata=None, overwrite=True):
     return path
 
 
+def progress_message(row, controller, iterations, parameter_names):
+    """A ``TuningProgress`` message from one row of ``progress.jsonl`` (what ``tune`` publishes live
+    and what ``tuning.mcap`` records)."""
+    from manipulator_interfaces.msg import TuningProgress
+
+    msg = TuningProgress()
+    msg.stamp.sec, msg.stamp.nanosec = divmod(int(row["time_ns"]), 1_000_000_000)
+    msg.controller = controller
+    msg.iteration = int(row["iteration"])
+    msg.iterations = int(iterations)
+    msg.best_cost = float(row["best_cost"])
+    msg.evaluations = int(row["nfev"])
+    msg.evaluations_per_second = float(row.get("evals_per_s", 0.0))
+    msg.parameter_names = list(parameter_names)
+    msg.best_parameters = [float(v) for v in row["best_x"]]
+    return msg
+
+
 def read_progress(output_dir):
     p = Path(output_dir) / "progress.jsonl"
     if not p.is_file():
@@ -79,7 +97,6 @@ def read_progress(output_dir):
 
 def record_tuning_run(output_dir, arm_params_file="", path=None):
     """Write ``tuning.mcap`` of a finished (or checkpointed) tuning run; returns its path."""
-    from manipulator_interfaces.msg import TuningProgress
     from std_msgs.msg import String
 
     from .engine import EpisodeEngine
@@ -102,16 +119,7 @@ def record_tuning_run(output_dir, arm_params_file="", path=None):
         t_cfg = int(progress[0]["time_ns"]) if progress else 0
         rec.write(CONFIG_TOPIC, cfg, t_cfg, t_cfg)
         for row in progress:
-            msg = TuningProgress()
-            msg.stamp.sec, msg.stamp.nanosec = divmod(int(row["time_ns"]), 1_000_000_000)
-            msg.controller = result["controller"]
-            msg.iteration = int(row["iteration"])
-            msg.iterations = int(result["iterations"])
-            msg.best_cost = float(row["best_cost"])
-            msg.evaluations = int(row["nfev"])
-            msg.evaluations_per_second = float(row.get("evals_per_s", 0.0))
-            msg.parameter_names = list(result["parameter_names"])
-            msg.best_parameters = [float(v) for v in row["best_x"]]
+            msg = progress_message(row, result["controller"], result["iterations"], result["parameter_names"])
             rec.write(PROGRESS_TOPIC, msg, int(row["time_ns"]), int(row["time_ns"]))
         write_batch(rec, batch, prefix_root="best")
     return path

@@ -100,7 +100,8 @@ def _fmt_time(s):
 
 
 def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
-    """COOA with checkpoints. ``evaluate(X) -> costs`` evaluates a batch. Returns the final result dict.
+    """COOA with checkpoints. ``evaluate(X) -> costs`` evaluates a batch; ``on_iteration(row)`` is called
+    after every iteration with the row just appended to ``progress.jsonl``. Returns the final result dict.
 
     Pure Python (no rclpy): the ROS node passes an ``evaluate`` that calls the episode servers.
     """
@@ -143,9 +144,9 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
         rate = (opt.nfev - evals_at_start) / elapsed if elapsed > 0 else float("nan")
         eta = (cfg.iterations - opt.nit) * elapsed / max(opt.nit - nit_at_start, 1)
         # durable outputs first, then the checkpoint that points past them
-        _append_progress(out / PROGRESS, {"iteration": opt.nit, "best_cost": opt.best_cost, "nfev": opt.nfev,
-                                          "evals_per_s": rate, "time_ns": time.time_ns(),
-                                          "best_x": [float(v) for v in opt.best_x]})
+        row = {"iteration": opt.nit, "best_cost": opt.best_cost, "nfev": opt.nfev, "evals_per_s": rate,
+               "time_ns": time.time_ns(), "best_x": [float(v) for v in opt.best_x]}
+        _append_progress(out / PROGRESS, row)
         _write_history(history_path, opt.history, cfg.population)
         _write_gains(out / "best_gains.yaml", cfg, opt.best_x, opt.best_cost, opt.nit)
         _atomic_write(ckpt, pickle.dumps({"config": asdict(cfg), "optimizer": opt.get_state(),
@@ -153,7 +154,7 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
         log(f"[{cfg.controller}] iter {opt.nit}/{cfg.iterations}  best {opt.best_cost:.6e}  "
             f"evals {opt.nfev}  {rate:,.0f} evals/s  ({now - it_start:.2f} s/iter)  ETA {_fmt_time(eta)}")
         if on_iteration is not None:
-            on_iteration(opt)
+            on_iteration(row)
     wall = wall_before + (time.monotonic() - t0)
     result = {"controller": cfg.controller, "seed": cfg.seed, "population": cfg.population,
               "iterations": cfg.iterations, "scenarios": list(cfg.scenarios), "best_cost": float(opt.best_cost),
@@ -246,6 +247,7 @@ def main(args=None):
     from manipulator_interfaces.msg import TuningProgress
 
     from . import episode_server
+    from .recording import progress_message
     from .batch_client import BatchClient, EvaluationError, Interrupted, NoServers
 
     import signal
@@ -300,17 +302,8 @@ def main(args=None):
             start_local()
             return client.evaluate(cfg.controller, X, cfg.scenarios)[0]
 
-    def on_iteration(opt):
-        msg = TuningProgress()
-        msg.stamp = node.get_clock().now().to_msg()
-        msg.controller = cfg.controller
-        msg.iteration = int(opt.nit)
-        msg.iterations = int(cfg.iterations)
-        msg.best_cost = float(opt.best_cost)
-        msg.evaluations = int(opt.nfev)
-        msg.parameter_names = spec.full_names()
-        msg.best_parameters = [float(v) for v in opt.best_x]
-        pub.publish(msg)
+    def on_iteration(row):
+        pub.publish(progress_message(row, cfg.controller, cfg.iterations, spec.full_names()))
 
     rc = 0
     try:
