@@ -27,41 +27,13 @@ from numba import njit, prange
 
 from manipulator_sim.dynamics import ArmParams, plant_step
 from manipulator_sim.scenarios import TRAINING_SCENARIOS, Scenario, get_scenarios
-from nn_pid_controller.controllers import S_MAX, ControllerSpec, get_spec
+from nn_pid_controller.controllers import DEFAULT_DERIVATIVE_START, ControllerSpec, get_spec
 from nn_pid_controller.feedback import control_step
 
-#: The weight of the sign-change count in the objective (eq. 133).
-RHO = 1e-8
-
-
-@njit(cache=True)
-def objective_update(k, t, h, e, tau, acc, emax, prev_tau, last_sign):
-    """Accumulate step k of the objective (eq. 133) in place and return the number of new slope sign
-    changes. ``acc`` (3,) collects t e_j^2 h per joint (ITSE), ``emax`` (3,) max |e_j|, ``prev_tau`` the
-    previous torque command, ``last_sign`` the sign of each torque's last non-zero slope (0 = none yet).
-    A slope sign change is counted when a torque's slope changes sign between two non-zero slopes
-    (flat stretches, e.g. while saturated, are skipped). The engine's kernel and the graph backend of
-    ``evaluate`` both call this function."""
-    c0 = 0
-    for j in range(3):
-        ej = e[j]
-        acc[j] += t * ej * ej * h
-        a = abs(ej)
-        if a > emax[j]:
-            emax[j] = a
-        if k > 0:
-            slope = tau[j] - prev_tau[j]
-            if slope != 0.0:
-                sgn = 1.0 if slope > 0.0 else -1.0
-                if last_sign[j] != 0.0 and sgn != last_sign[j]:
-                    c0 += 1
-                last_sign[j] = sgn
-        prev_tau[j] = tau[j]
-    return c0
-
+from .objective import RHO, objective_definition, objective_digest, objective_update
 
 @njit(cache=True, parallel=True)
-def _run_batch(cid, params, scen_of_ep, x0, arm_plant, dist, torque_limit, max_velocity, n_steps,
+def _run_batch(cid, params, state0, scen_of_ep, x0, arm_plant, dist, torque_limit, max_velocity, n_steps,
                q_ref, qdd_ref, arm_nominal, h, record,
                itse_j, sign_changes, max_err, diverged, steps_done,
                rec_x, rec_tau, rec_tau_applied, rec_e):
@@ -70,7 +42,7 @@ def _run_batch(cid, params, scen_of_ep, x0, arm_plant, dist, torque_limit, max_v
         sc = scen_of_ep[ep]
         x = x0[sc].copy()
         xn = np.empty(6)
-        state = np.zeros((3, S_MAX))
+        state = state0.copy()
         prm = params[ep]
         e = np.empty(3)
         v = np.empty(3)
@@ -141,7 +113,7 @@ class EpisodeEngine:
 
     def __init__(self, controller: str | ControllerSpec, scenarios=TRAINING_SCENARIOS,
                  arm_nominal: ArmParams | None = None, rho: float = RHO, scenarios_file=None,
-                 threads: int | None = None):
+                 threads: int | None = None, derivative_start: str = DEFAULT_DERIVATIVE_START):
         self.spec = controller if isinstance(controller, ControllerSpec) else get_spec(controller)
         if isinstance(scenarios, str):
             scenarios = [scenarios]
@@ -159,11 +131,22 @@ class EpisodeEngine:
             raise ValueError(f"all scenarios of one batch need the same step dt, got {sorted(dts)}")
         self.h = dts.pop()
         self.threads = threads
+        self.derivative_start = derivative_start
+        self.state0 = self.spec.init_state(derivative_start)  # validates the name
         self._prepare()
 
     @property
     def scenario_names(self) -> list:
         return [s.name for s in self.scenarios]
+
+    def objective(self) -> dict:
+        """The resolved definition of the cost this engine computes (:func:`objective_definition`)."""
+        return objective_definition(self.spec.name, self.scenarios, self.arm_nominal, self.rho,
+                                    self.derivative_start)
+
+    @property
+    def digest(self) -> str:
+        return objective_digest(self.objective())
 
     def _prepare(self):
         S = len(self.scenarios)
@@ -213,7 +196,7 @@ class EpisodeEngine:
                 import numba
 
                 numba.set_num_threads(int(self.threads))
-            _run_batch(self.spec.cid, np.ascontiguousarray(params), scen_of_ep, self.x0, self.arm_plant,
+            _run_batch(self.spec.cid, np.ascontiguousarray(params), self.state0, scen_of_ep, self.x0, self.arm_plant,
                        self.dist, self.torque_limit, self.max_velocity, self.n_steps, self.q_ref,
                        self.qdd_ref, self.arm_nom_vec, self.h, record, itse_j, c0, emax, div, steps,
                        rec_x, rec_tau, rec_tau_app, rec_e)
@@ -248,14 +231,11 @@ class EpisodeEngine:
     __call__ = cost
 
 
+def make_fitness(controller: str = "nn_pipd", scenarios=TRAINING_SCENARIOS, bounds_file: str = "",
+                 derivative_start: str = DEFAULT_DERIVATIVE_START):
+    """``(fun, bounds)`` of the training cost of ``controller`` over its search box (parameter units),
+    for the optimizer comparison (``ros2 run cooa_study compare_optimizers``)."""
+    from nn_pid_controller.bounds import controller_search_space
 
-def make_fitness(controller: str = "nn_pipd", scenarios=TRAINING_SCENARIOS, bounds_file: str = ""):
-    """``(fun, bounds)`` of the training cost of ``controller``, for ``tools/compare_optimizers
-    --fitness cooa_tuner.engine:make_fitness --fitness-kwargs '{"controller": "pid"}'``."""
-    eng = EpisodeEngine(controller, list(scenarios))
-    overrides = None
-    if bounds_file:
-        from nn_pid_controller.gains import load_bounds
-
-        overrides = load_bounds(bounds_file, eng.spec)
-    return eng.cost, eng.spec.bounds(overrides)
+    eng = EpisodeEngine(controller, list(scenarios), derivative_start=derivative_start)
+    return eng.cost, controller_search_space(eng.spec, bounds_file).bounds

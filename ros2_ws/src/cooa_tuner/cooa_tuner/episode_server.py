@@ -20,7 +20,8 @@ import numpy as np
 
 from manipulator_sim.dynamics import ArmParams
 
-from .engine import RHO, EpisodeEngine
+from .engine import EpisodeEngine
+from .objective import RHO
 from .metrics import time_response
 
 #: Episodes per request up to which the reply also carries rise/overshoot/settling times

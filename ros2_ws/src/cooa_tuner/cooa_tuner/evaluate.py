@@ -32,13 +32,14 @@ import numpy as np
 
 from manipulator_sim import topics
 from manipulator_sim.dynamics import ArmParams
-from manipulator_sim.scenarios import ROBUSTNESS_SCENARIOS, TRAINING_SCENARIOS, get_scenarios
+from manipulator_sim.scenarios import EVALUATION_SCENARIOS, get_scenarios
 from nn_pid_controller.gains import load_gains
 
-from .engine import RHO, EpisodeEngine, objective_update
+from .engine import EpisodeEngine
+from .objective import RHO, objective_update
 from .metrics import time_response
 
-DEFAULT_SCENARIOS = list(TRAINING_SCENARIOS) + list(ROBUSTNESS_SCENARIOS)
+DEFAULT_SCENARIOS = list(EVALUATION_SCENARIOS)
 
 
 def _episode_dict(name, cost, itse, itse_j, c0, emax, diverged, steps, t, err):
@@ -54,7 +55,8 @@ def _episode_dict(name, cost, itse, itse_j, c0, emax, diverged, steps, t, err):
 def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenarios_file=""):
     g = load_gains(gains_file)
     arm = ArmParams.from_yaml(arm_params_file) if arm_params_file else ArmParams()
-    eng = EpisodeEngine(g.controller, scenarios, arm, scenarios_file=scenarios_file or None)
+    eng = EpisodeEngine(g.controller, scenarios, arm, scenarios_file=scenarios_file or None,
+                        derivative_start=g.derivative_start)
     res = eng.evaluate(g.vector[None, :], record=True)
     tt = res.trajectories
     out = {}

@@ -16,7 +16,6 @@ import os
 import numpy as np
 
 from manipulator_sim.dynamics import disturbance_torque, rk4_step, saturate
-from nn_pid_controller.controllers import S_MAX
 from nn_pid_controller.feedback import control_step
 
 
@@ -31,7 +30,7 @@ def run_batch_numpy(engine, X, n_steps=None):
     E = N * M
     scen = np.tile(np.arange(M), N)
     params = np.repeat(P, M, axis=0).transpose(1, 2, 0).copy()   # (3, P_MAX, E)
-    state = np.zeros((3, S_MAX, E))
+    state = np.repeat(engine.state0[:, :, None], E, axis=2)  # (3, S_MAX, E)
     x = engine.x0[scen].T.copy()                          # (6, E)
     xn = np.empty_like(x)
     arm_plant = engine.arm_plant[scen].T.copy()           # (7, E)

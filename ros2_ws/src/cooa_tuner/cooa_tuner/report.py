@@ -848,7 +848,9 @@ def _bounds_summary(c: ControllerData) -> str:
             from nn_pid_controller.controllers import get_spec
 
             spec = get_spec(c.name)
-            b = {n: list(v) for n, v in zip(spec.full_names(), spec.bounds().tolist())}
+            from nn_pid_controller.bounds import search_space
+
+            b = {n: list(v) for n, v in zip(spec.full_names(), search_space(spec).bounds.tolist())}
             src = "package defaults (no config.yaml)"
         except (ImportError, ValueError):
             return "unknown (no config.yaml)"

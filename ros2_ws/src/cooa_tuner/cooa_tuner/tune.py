@@ -33,7 +33,7 @@ from manipulator_sim.scenarios import TRAINING_SCENARIOS
 from nn_pid_controller.controllers import get_spec
 
 from .cooa import Coot
-from .engine import RHO
+from .objective import RHO
 
 CHECKPOINT = "checkpoint.pkl"
 PROGRESS = "progress.jsonl"
@@ -83,13 +83,9 @@ def _atomic_write(path: Path, data: bytes):
 
 
 def search_bounds(cfg: TuneConfig):
-    spec = get_spec(cfg.controller)
-    overrides = None
-    if cfg.bounds_file:
-        from nn_pid_controller.gains import load_bounds
+    from nn_pid_controller.bounds import controller_search_space
 
-        overrides = load_bounds(cfg.bounds_file, spec)
-    return spec.bounds(overrides)
+    return controller_search_space(cfg.controller, cfg.bounds_file).bounds
 
 
 def _fmt_time(s):

@@ -9,6 +9,7 @@ import pytest
 
 from cooa_tuner.engine import RHO, EpisodeEngine, objective_update
 from manipulator_sim.scenarios import get_scenarios
+from manipulator_sim.trajectories import default_trajectory, smooth_trajectory
 from nn_pid_controller.controllers import get_spec
 
 PID = np.array([400.0, 100.0, 40.0, 20.0] * 3)
@@ -45,6 +46,7 @@ def test_zero_gains_on_the_reference_is_exact_feedforward():
     errs = []
     for dt in (1e-3, 5e-4):
         sc = short(["nominal"], 2.0)[0]
+        sc.trajectory = smooth_trajectory()   # starts at rest on (0, -0.7, -1), the scenario's start
         sc.dt = dt
         res = EpisodeEngine("pid", [sc]).evaluate(np.zeros(12))
         assert not res.diverged.any()
@@ -62,7 +64,9 @@ def test_pd_removes_the_initial_offset_and_mass_change_costs_more():
     res = EpisodeEngine("pid", names).evaluate(PID, record=True)
     tt = res.trajectories
     e = np.abs(tt["error"][0, 0])
-    assert e[0].max() == pytest.approx(0.15, abs=1e-12)
+    q0 = np.array(get_scenarios("train_ic2")[0].initial_position)
+    assert e[0].max() == pytest.approx(np.abs(default_trajectory().at(0.0)[0] - q0).max(), abs=1e-12)
+    assert e[0].max() >= 0.15
     assert e[-2000:].max() < 1e-3            # converged well before the end
     # the link-3 mass error is not in the controller's nominal model: it must cost more than nominal
     assert res.itse[0, 2] > res.itse[0, 1]

@@ -35,9 +35,9 @@ def evaluate(gains, backend, scenarios_file, tmp_path):
 
 @pytest.mark.parametrize("controller", ["nn_pipd", "nn_pid", "elnn_pid", "pid"])
 def test_graph_itse_equals_engine(controller, scenarios_file, tmp_path):
-    from nn_pid_controller.controller_node import default_gains_file
+    from nn_pid_controller.gains import default_gains_path
 
-    gains = default_gains_file(controller)
+    gains = str(default_gains_path(controller))
     g = evaluate(gains, "graph", scenarios_file, tmp_path)
     e = evaluate(gains, "engine", scenarios_file, tmp_path)
     assert g["steps"] == e["steps"] == 2200

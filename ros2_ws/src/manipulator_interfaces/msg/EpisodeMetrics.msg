@@ -2,6 +2,7 @@
 uint32 candidate            # row of the request's parameter matrix
 string scenario
 bool diverged               # state left the documented bounds or became non-finite
+uint32 steps                # steps simulated (fewer than the scenario's when diverged)
 float64 cost                # itse + rho * sign_changes (eq. 133); +inf when diverged
 float64 itse                # sum_k t_k * sum_j e_j(k)^2 * h
 uint32 sign_changes         # C0: slope sign changes of the three torque signals

@@ -51,6 +51,14 @@ class Disturbance:
     def as_array(self) -> np.ndarray:
         return np.array([self.amplitude, self.omega, self.start, self.end], dtype=np.float64)
 
+    def to_dict(self) -> dict:
+        return {"amplitude": self.amplitude, "omega": self.omega, "start": self.start, "end": self.end}
+
+    @property
+    def is_paper(self) -> bool:
+        """The paper's disturbance: sin(100 t) N m on every joint for 2 <= t <= 6 s."""
+        return (self.amplitude, self.omega, self.start, self.end) == (1.0, 100.0, 2.0, 6.0)
+
     @classmethod
     def from_value(cls, v, source="disturbance") -> "Disturbance":
         """``none`` / ``null`` / ``false``, ``paper`` (sin(100 t) N m for 2 <= t <= 6 s), or a mapping."""
@@ -111,15 +119,26 @@ class Scenario:
     def plant_arm(self, nominal: ArmParams) -> ArmParams:
         return nominal.with_payload_scale(self.payload_scale)
 
+    def to_dict(self) -> dict:
+        """The mapping (a scenarios file's entry) that rebuilds this scenario, fully resolved (the
+        trajectory as its own mapping, not by name)."""
+        return {"initial_position": list(self.initial_position), "disturbance": self.disturbance.to_dict(),
+                "payload_scale": self.payload_scale, "trajectory": self.trajectory.to_dict(),
+                "duration": self.duration, "dt": self.dt, "torque_limit": self.torque_limit,
+                "max_velocity": self.max_velocity, "paper_table": self.paper_table}
+
 
 _FIELDS = {"initial_position", "disturbance", "payload_scale", "trajectory", "duration", "dt",
            "torque_limit", "max_velocity", "paper_table"}
 
 
-def load_scenarios(path=None) -> dict:
-    """All scenarios of a YAML file (default: the built-in set), as ``{name: Scenario}``."""
+def load_scenarios(path=None, text: str | None = None) -> dict:
+    """All scenarios of a YAML file (default: the built-in set), or of YAML ``text``, as
+    ``{name: Scenario}``."""
 
-    if path is None:
+    if text is not None:
+        source = "scenario definitions"
+    elif path is None:
         text = resources.files("manipulator_sim").joinpath("config/scenarios.yaml").read_text()
         source = "built-in scenarios.yaml"
     else:
@@ -139,8 +158,20 @@ def load_scenarios(path=None) -> dict:
             raise ValueError(f"{source}: scenario '{name}' has unknown field(s) {sorted(extra)}")
         if "initial_position" not in spec:
             raise ValueError(f"{source}: scenario '{name}' needs an 'initial_position'")
-        out[name] = Scenario(name=name, **spec)
+        try:
+            out[name] = Scenario(name=str(name), **spec)
+        except ValueError as exc:
+            msg = str(exc)
+            raise ValueError(msg if msg.startswith(f"scenario '{name}'") else f"{source}: scenario '{name}': {msg}") from None
     return out
+
+
+def scenarios_yaml(scenarios) -> str:
+    """YAML text (a ``scenarios:`` mapping) that :func:`load_scenarios` reads back to the same
+    scenarios (trajectories fully resolved): how a scenario definition travels to an episode server."""
+    import yaml
+
+    return yaml.safe_dump({"scenarios": {s.name: s.to_dict() for s in scenarios}}, sort_keys=False)
 
 
 def get_scenarios(names, path=None) -> list:
@@ -154,5 +185,8 @@ def get_scenarios(names, path=None) -> list:
     return [table[n] for n in names]
 
 
+#: The scenario names, in one place: the two training starts (Table 3) whose summed cost COOA
+#: minimizes, the robustness tests (Tables 5-8), and all of them in the report's order.
 TRAINING_SCENARIOS = ("train_ic1", "train_ic2")
 ROBUSTNESS_SCENARIOS = ("initial_condition", "disturbance", "mass_change", "all")
+EVALUATION_SCENARIOS = TRAINING_SCENARIOS + ROBUSTNESS_SCENARIOS

@@ -1,20 +1,30 @@
 """Reference trajectories in joint space, in closed form (position, velocity, acceleration).
 
-The paper's "test path" is lost. The named default, ``default``, is this project's assumption:
+Named paths (:data:`NAMED_TRAJECTORIES`; ``default`` is :data:`DEFAULT_TRAJECTORY`):
 
-    theta_r,i(t) = q0_i + A_i * s_i(t)^2,   s_i(t) = (1 - cos(w_i t)) / 2
+``paper``
+    The paper's test path, lost from our copy of the paper and recovered from the authors' follow-up
+    on the same arm, with the same training and test starts and the same ITSE set-up (Oleiwi, Mohamed,
+    Azar et al., "African vultures optimization-based hybrid neural network-PID controller for
+    improved robot manipulator tracking", IJOCTA 15(4), 2025, eqs. 76-78)::
 
-with q0 = (0, -0.7, -1) rad (the robustness tests' start, and the midpoint of the two training starts),
-A = (0.8, -0.5, -0.6) rad and periods 2 pi / w = (10, 5, 10/3) s. It starts at rest with zero
-acceleration (s, s' and s'' all vanish at t = 0, so the acceleration is continuous also against a
-resting arm before t = 0), is C-infinity, moves all three joints over the 10 s, and keeps
-theta2 in [-1.2, -0.7] and theta3 in [-1.6, -1.0] rad: away from the stretched (theta = 0) and folded
-(theta = pi) singular configurations.
+        theta_r1 = sin(0.2 pi t),  theta_r2 = sin(0.2 pi t - pi/4),  theta_r3 = sin(0.2 pi t - pi/2)  rad
 
-Other paths come from YAML (see :func:`trajectory_from_dict`): ``smooth_sinusoid`` (the form above with
-your own q0, amplitudes and periods), ``sinusoid`` (``q0 + A sin(w t + phi)``) and ``quintic``
-(point-to-point moves through waypoints, each a quintic with zero velocity and acceleration at its
-ends). Every trajectory evaluates on an array of times and returns ``(q, qd, qdd)``, each ``(n, 3)``.
+    It starts at (0, -0.7071, -1) rad, where eqs. 36-37 put the end effector at x(0) = 1.0769 m,
+    y(0) = -0.4580 m for link lengths 0.8, 0.4, 0.2 m, as the follow-up prints (and which confirms
+    those lengths). It does not start at rest: theta_r' (0) = 0.2 pi cos(phi).
+
+``smooth``
+    The first round's assumption, made while the test path was lost:
+    ``theta_r,i(t) = q0_i + A_i * s_i(t)^2``, ``s_i(t) = (1 - cos(w_i t)) / 2``, with q0 = (0, -0.7, -1)
+    rad, A = (0.8, -0.5, -0.6) rad and periods 2 pi / w = (10, 5, 10/3) s. It starts at rest with zero
+    acceleration, is C-infinity, and keeps theta2 in [-1.2, -0.7] and theta3 in [-1.6, -1.0] rad.
+
+Other paths come from YAML (see :func:`trajectory_from_dict`): ``smooth_sinusoid`` (the ``smooth`` form
+with your own q0, amplitudes and periods), ``sinusoid`` (``q0 + A sin(2 pi f t + phi)``, the ``paper``
+form) and ``quintic`` (point-to-point moves through waypoints, each a quintic with zero velocity and
+acceleration at its ends). Every trajectory evaluates on an array of times and returns
+``(q, qd, qdd)``, each ``(n, 3)``, and :meth:`Trajectory.to_dict` gives the mapping it is built from.
 """
 from __future__ import annotations
 
@@ -55,6 +65,15 @@ class Trajectory:
         """The reference at t_k = k h for k = 0..n_steps-1, as three (n_steps, 3) arrays."""
         return self.evaluate(np.arange(n_steps, dtype=np.float64) * h)
 
+    def to_dict(self) -> dict:
+        """The mapping :func:`trajectory_from_dict` builds this trajectory from (plain lists)."""
+        fields = [f for f in self.__dataclass_fields__ if f != "name"]
+        out = {"type": self.kind}
+        for f in fields:
+            v = getattr(self, f)
+            out[f] = np.asarray(v).tolist() if v is not None else None
+        return out
+
 
 @dataclass
 class SmoothSinusoid(Trajectory):
@@ -64,6 +83,7 @@ class SmoothSinusoid(Trajectory):
     amplitude: np.ndarray
     period: np.ndarray
     name: str = "smooth_sinusoid"
+    kind = "smooth_sinusoid"
 
     def __post_init__(self):
         self.start = _vec3(self.start, "start")
@@ -94,6 +114,7 @@ class Sinusoid(Trajectory):
     frequency: np.ndarray
     phase: np.ndarray = None
     name: str = "sinusoid"
+    kind = "sinusoid"
 
     def __post_init__(self):
         self.offset = _vec3(self.offset, "offset")
@@ -118,6 +139,7 @@ class Quintic(Trajectory):
     waypoints: np.ndarray
     times: np.ndarray
     name: str = "quintic"
+    kind = "quintic"
 
     def __post_init__(self):
         try:
@@ -151,10 +173,28 @@ class Quintic(Trajectory):
         return p0 + d * s, d * sd, d * sdd
 
 
-def default_trajectory() -> SmoothSinusoid:
-    """The project's default reference (see the module docstring)."""
+def paper_trajectory() -> Sinusoid:
+    """The paper's test path (see the module docstring): sin(0.2 pi t + phi) with phi = (0, -pi/4,
+    -pi/2) rad."""
+    return Sinusoid(offset=(0.0, 0.0, 0.0), amplitude=(1.0, 1.0, 1.0), frequency=(0.1, 0.1, 0.1),
+                    phase=(0.0, -math.pi / 4.0, -math.pi / 2.0), name="paper")
+
+
+def smooth_trajectory() -> SmoothSinusoid:
+    """The first round's assumed path (see the module docstring), under the name ``smooth``."""
     return SmoothSinusoid(start=DEFAULT_START, amplitude=(0.8, -0.5, -0.6),
-                          period=(10.0, 5.0, 10.0 / 3.0), name="default")
+                          period=(10.0, 5.0, 10.0 / 3.0), name="smooth")
+
+
+#: Trajectories by name: what ``trajectory:=<name>`` (nodes) and ``trajectory: <name>`` (scenario
+#: files) select. ``default`` is :data:`DEFAULT_TRAJECTORY`.
+NAMED_TRAJECTORIES = {"paper": paper_trajectory, "smooth": smooth_trajectory}
+DEFAULT_TRAJECTORY = "paper"
+
+
+def default_trajectory() -> Trajectory:
+    """The default reference of every scenario, node, the engine and the report."""
+    return NAMED_TRAJECTORIES[DEFAULT_TRAJECTORY]()
 
 
 _TYPES = {"smooth_sinusoid": SmoothSinusoid, "sinusoid": Sinusoid, "quintic": Quintic}
@@ -181,18 +221,21 @@ def trajectory_from_dict(d: dict, source: str = "trajectory") -> Trajectory:
 
 
 def load_trajectory(spec) -> Trajectory:
-    """``spec`` is ``'default'``, a path to a YAML file (one trajectory mapping, or a top-level
-    ``trajectory:`` key), or a mapping."""
+    """``spec`` is a name (``default``, ``paper``, ``smooth``: :data:`NAMED_TRAJECTORIES`), a path to a
+    YAML file (one trajectory mapping, or a top-level ``trajectory:`` key), or a mapping."""
     if isinstance(spec, Trajectory):
         return spec
     if isinstance(spec, dict):
         return trajectory_from_dict(spec)
     if spec in (None, "", "default"):
         return default_trajectory()
+    if isinstance(spec, str) and spec in NAMED_TRAJECTORIES:
+        return NAMED_TRAJECTORIES[spec]()
     from .yaml_io import read_yaml
 
     data = read_yaml(spec, f"trajectory file '{spec}'",
-                     missing=f"trajectory '{spec}' is neither 'default' nor an existing YAML file")
+                     missing=f"trajectory '{spec}' is neither a name ({', '.join(['default', *NAMED_TRAJECTORIES])}) "
+                             f"nor an existing YAML file")
     if isinstance(data, dict) and "trajectory" in data:
         data = data["trajectory"]
     return trajectory_from_dict(data, source=f"trajectory file '{spec}'")

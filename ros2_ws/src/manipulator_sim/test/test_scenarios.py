@@ -58,7 +58,7 @@ def test_builtin_values(name):
     # 10 s at 1 ms, +/- 200 N m, the default reference
     assert sc.duration == 10.0 and sc.dt == 1e-3 and sc.n_steps == 10000
     assert sc.torque_limit == 200.0
-    assert sc.trajectory.name == "default"
+    assert sc.trajectory.name == "paper"
 
 
 def test_get_scenarios_order_and_unknown_name():

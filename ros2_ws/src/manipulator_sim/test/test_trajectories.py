@@ -18,8 +18,12 @@ from manipulator_sim.trajectories import (
     Sinusoid,
     SmoothSinusoid,
     Trajectory,
+    DEFAULT_TRAJECTORY,
+    NAMED_TRAJECTORIES,
     default_trajectory,
     load_trajectory,
+    paper_trajectory,
+    smooth_trajectory,
     trajectory_from_dict,
 )
 
@@ -31,7 +35,7 @@ SINUSOID = Sinusoid(offset=(0.1, -0.8, -1.1), amplitude=(0.3, 0.2, -0.25), frequ
 QUINTIC = Quintic(waypoints=[[0.0, -0.7, -1.0], [0.5, -1.0, -1.3], [0.2, -0.8, -0.9], [0.2, -0.8, -0.9],
                              [-0.3, -0.6, -1.2]],
                   times=[0.0, 2.0, 5.0, 6.0, 9.0])
-ALL = {"default": default_trajectory(), "sinusoid": SINUSOID, "quintic": QUINTIC}
+ALL = {"smooth": smooth_trajectory(), "paper": paper_trajectory(), "sinusoid": SINUSOID, "quintic": QUINTIC}
 
 
 def fd_check(traj, times, exclude=()):
@@ -57,19 +61,19 @@ def test_derivatives_match_finite_differences(name):
     assert fd_check(ALL[name], times, exclude) > 400
 
 
-def test_default_starts_at_rest_with_zero_acceleration():
-    q, qd, qdd = default_trajectory().at(0.0)
+def test_smooth_starts_at_rest_with_zero_acceleration():
+    q, qd, qdd = smooth_trajectory().at(0.0)
     np.testing.assert_array_equal(q, [0.0, -0.7, -1.0])
     assert tuple(DEFAULT_START) == (0.0, -0.7, -1.0)
     np.testing.assert_array_equal(qd, [0.0, 0.0, 0.0])
     np.testing.assert_allclose(qdd, [0.0, 0.0, 0.0], atol=1e-15)
 
 
-def test_default_is_the_documented_formula():
+def test_smooth_is_the_documented_formula():
     """theta_i(t) = q0_i + A_i ((1 - cos(2 pi t / T_i)) / 2)^2, q0 = (0, -0.7, -1),
     A = (0.8, -0.5, -0.6), T = (10, 5, 10/3) s (docs/model.md)."""
-    traj = default_trajectory()
-    assert traj.name == "default" and isinstance(traj, SmoothSinusoid)
+    traj = smooth_trajectory()
+    assert traj.name == "smooth" and isinstance(traj, SmoothSinusoid)
     t = np.linspace(0.0, 10.0, 1001)
     q, _, _ = traj.evaluate(t)
     q0, A, T = (0.0, -0.7, -1.0), (0.8, -0.5, -0.6), (10.0, 5.0, 10.0 / 3.0)
@@ -80,9 +84,35 @@ def test_default_is_the_documented_formula():
     np.testing.assert_allclose(np.ptp(q, axis=0), np.abs(A), rtol=1e-6)
 
 
-def test_default_stays_away_from_singular_configurations():
+def test_paper_path_is_the_follow_up_formula_and_the_default():
+    """theta_r1 = sin(0.2 pi t), theta_r2 = sin(0.2 pi t - pi/4), theta_r3 = sin(0.2 pi t - pi/2)
+    (Oleiwi et al. 2025, eqs. 76-78), written out here with its derivatives; it is the default."""
+    assert DEFAULT_TRAJECTORY == "paper" and default_trajectory().name == "paper"
+    traj = paper_trajectory()
+    t = np.linspace(0.0, 10.0, 1001)
+    q, qd, qdd = traj.evaluate(t)
+    w = 0.2 * math.pi
+    for i, phi in enumerate((0.0, -math.pi / 4, -math.pi / 2)):
+        np.testing.assert_allclose(q[:, i], np.sin(w * t + phi), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(qd[:, i], w * np.cos(w * t + phi), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(qdd[:, i], -w * w * np.sin(w * t + phi), rtol=0, atol=1e-15)
+
+
+def test_paper_path_starts_where_the_follow_up_puts_the_end_effector():
+    """x(0) = 1.0769 m, y(0) = -0.4580 m (eqs. 36-37 of the paper, printed by the follow-up) for the
+    link lengths 0.8, 0.4, 0.2 m, through ThreeLinkArm.forward_kinematics."""
+    q0, _, _ = paper_trajectory().at(0.0)
+    np.testing.assert_allclose(q0, [0.0, -math.sqrt(0.5), -1.0], atol=1e-15)
+    ee = ThreeLinkArm(ArmParams(lengths=(0.8, 0.4, 0.2))).forward_kinematics(q0)[-1]
+    assert abs(ee[0] - 1.0769) <= 1e-4 and abs(ee[1] - (-0.4580)) <= 1e-4, ee
+    # and not for other lengths (the fit that confirms the lengths)
+    ee2 = ThreeLinkArm(ArmParams(lengths=(0.8, 0.45, 0.2))).forward_kinematics(q0)[-1]
+    assert abs(ee2[0] - 1.0769) > 1e-2
+
+
+def test_smooth_stays_away_from_singular_configurations():
     """theta2, theta3 keep > 0.5 rad from 0 (stretched) and +/- pi (folded) over 10 s."""
-    q, _, _ = default_trajectory().sample(N, H)
+    q, _, _ = smooth_trajectory().sample(N, H)
     for j in (1, 2):
         th = q[:, j]
         dist = np.abs(np.mod(th + math.pi / 2, math.pi) - math.pi / 2)  # distance to the nearest k pi
@@ -92,7 +122,7 @@ def test_default_stays_away_from_singular_configurations():
     assert -1.6 - 1e-12 <= q[:, 2].min() and q[:, 2].max() <= -1.0 + 1e-12
 
 
-@pytest.mark.parametrize("name, bound", [("default", 0.02), ("sinusoid", 0.05), ("quintic", 0.05)])
+@pytest.mark.parametrize("name, bound", [("smooth", 0.02), ("paper", 0.01), ("sinusoid", 0.05), ("quintic", 0.05)])
 def test_acceleration_is_continuous(name, bound):
     """No jumps in qdd between consecutive 1 ms samples (a step in qdd would be a torque step).
     Default: |jerk| <= 2|A| w^3 * 5/4 ~ 10 rad/s^3, so <= 0.01 rad/s^2 per ms."""
@@ -158,11 +188,15 @@ def test_quintic_is_monotone_between_waypoints():
 # Loading
 # ----------------------------------------------------------------------------------------------
 
-def test_load_default_spellings():
+def test_load_default_spellings_and_names():
     for spec in ("default", None, ""):
         traj = load_trajectory(spec)
-        assert traj.name == "default"
+        assert traj.name == DEFAULT_TRAJECTORY
         np.testing.assert_array_equal(traj.amplitude, default_trajectory().amplitude)
+    for name in NAMED_TRAJECTORIES:
+        assert load_trajectory(name).name == name
+    with pytest.raises(ValueError, match="neither a name"):
+        load_trajectory("papr")
     assert load_trajectory(SINUSOID) is SINUSOID
     assert isinstance(load_trajectory({"type": "sinusoid", "offset": [0, 0, 0], "amplitude": [1, 1, 1],
                                        "frequency": [1, 1, 1]}), Sinusoid)
@@ -216,7 +250,7 @@ def test_validation_errors(spec, needles):
 
 
 def test_missing_and_malformed_files(tmp_path):
-    with pytest.raises(ValueError, match="neither 'default' nor an existing YAML file"):
+    with pytest.raises(ValueError, match="neither a name .* nor an existing YAML file"):
         load_trajectory(str(tmp_path / "nope.yaml"))
     f = tmp_path / "bad.yaml"
     f.write_text("type: sinusoid\noffset: [0, 0\n")

@@ -35,13 +35,6 @@ from .feedback import control_step
 from .gains import default_gains_path, load_gains
 
 
-def default_gains_file(controller: str) -> str:
-    path = default_gains_path(controller)
-    if not path.is_file():
-        raise ValueError(f"no default gains file for controller '{controller}' ({path}); give gains_file")
-    return str(path)
-
-
 class ControllerCore:
     """Everything the node does per message, without rclpy (also used by tests)."""
 
@@ -52,7 +45,7 @@ class ControllerCore:
         if not gains_file:
             if not controller:
                 raise ValueError("give 'controller' or 'gains_file'")
-            gains_file = default_gains_file(controller)
+            gains_file = str(default_gains_path(controller))
         g = load_gains(gains_file)
         if controller and g.controller != controller:
             raise ValueError(f"parameter 'controller' is '{controller}' but gains_file '{gains_file}' "
@@ -60,6 +53,7 @@ class ControllerCore:
         self.spec = get_spec(g.controller)
         self.gains_file = gains_file
         self.params = self.spec.pack(g.vector)
+        self.derivative_start = g.derivative_start
         self.trajectory = load_trajectory(trajectory)
         self.arm_nominal = (ArmParams.from_yaml(arm_params_file) if arm_params_file else ArmParams()).as_array()
         self.torque_limit = float(torque_limit)
@@ -74,7 +68,7 @@ class ControllerCore:
         self.reset()
 
     def reset(self):
-        self.state = self.spec.init_state()
+        self.state = self.spec.init_state(self.derivative_start)
         self.t0_ns = None
         self.last_ns = None
         self.steps = 0

@@ -1,4 +1,4 @@
-"""The controller registry: names, parameter vectors with bounds, state sizes, and the compiled step.
+"""The controller registry: names, parameter vectors, state sizes, and the compiled step.
 
 Every controller acts per joint n = 1..3 with its own parameter set (``shared/notes/paper-notes.md``).
 A controller is described by a :class:`ControllerSpec`; its step function has the form
@@ -11,7 +11,8 @@ loop. Parameters and state travel as (3, P_MAX) and (3, S_MAX) float64 arrays (r
 trailing entries are ignored), so one compiled kernel serves every controller.
 
 The flat parameter vector that COOA tunes is joint-major: ``[joint1 params..., joint2 ..., joint3 ...]``
-with names ``joint1.kp`` etc. (:meth:`ControllerSpec.full_names`).
+with names ``joint1.kp`` etc. (:meth:`ControllerSpec.full_names`). The search bounds of every
+controller are in :mod:`nn_pid_controller.bounds`.
 """
 from __future__ import annotations
 
@@ -23,21 +24,28 @@ from numba import njit
 
 from . import networks
 
-JOINTS = ("joint1", "joint2", "joint3")
+from manipulator_sim.topics import JOINT_NAMES as JOINTS
 
 # ----------------------------------------------------------------------------------------------
 # Baseline: PID on the feedback-linearized loop, as a practitioner would (control_toolbox style):
 # V = p e + i_term + d de/dt, i_term = i * integral(e) clamped to +/- i_clamp (anti-windup by
-# clamping: the integral stops growing while clamped), de/dt by backward difference with the
-# previous error initialized to the first error (no derivative kick at t = 0).
+# clamping: the integral stops growing while clamped), de/dt by backward difference; the error before
+# the start follows derivative_start as for every controller (networks.py, "Initial conditions").
 # ----------------------------------------------------------------------------------------------
 PID_PARAMS = ("p", "i", "d", "i_clamp")
-# Bounds: the loop is e'' = -V, so V = p e + d e' gives e'' + d e' + p e = 0 with natural frequency
-# sqrt(p) and damping d / (2 sqrt(p)). p in [0, 2500] covers bandwidths up to 50 rad/s, far below the
-# 1 kHz sampling (6283 rad/s), and d in [0, 200] includes critical damping (d = 2 sqrt(p) <= 100) and
-# over-damping; i in [0, 5000] admits integral action up to the order of p * sqrt(p) / 10.
-PID_BOUNDS = {"p": (0.0, 2500.0), "i": (0.0, 5000.0), "d": (0.0, 200.0), "i_clamp": (0.0, 100.0)}
-PID_STATE = 3  # integral, previous error, initialized flag
+PID_STATE = 3  # integral, previous error, started flag
+
+#: Conventions for the error history before the first step (see networks.py, "Initial conditions"):
+#: ``first_error`` -- e(-1) = e(0), no derivative kick (the default, for every controller); ``zero`` --
+#: e(-1) = 0, the paper's literal zero initial conditions (a derivative kick of e(0)/h).
+DERIVATIVE_START = ("first_error", "zero")
+DEFAULT_DERIVATIVE_START = "first_error"
+
+
+def check_derivative_start(value: str) -> str:
+    if value not in DERIVATIVE_START:
+        raise ValueError(f"'derivative_start' must be one of {', '.join(DERIVATIVE_START)}, got {value!r}")
+    return value
 
 
 @njit(cache=True)
@@ -45,7 +53,7 @@ def pid_step(p, s, e, h):
     """V = p e + clamp(i * integral) + d (e - e_prev) / h for one joint; state s = [integral,
     previous error, started flag]. Branch-free (runs vectorized over episodes without numba too)."""
     kp, ki, kd, i_clamp = p[0], p[1], p[2], p[3]
-    first = 1.0 - s[2]                      # 1.0 on the first call: no derivative kick
+    first = 1.0 - s[2]                      # 1.0 on the first step with derivative_start = first_error
     e_prev = s[1] + first * (e - s[1])
     integral = s[0] + h * e
     i_raw = ki * integral
@@ -63,12 +71,11 @@ def pid_step(p, s, e, h):
 
 @dataclass(frozen=True)
 class ControllerSpec:
-    """A controller: its name, integer id, per-joint parameter names and bounds, state size."""
+    """A controller: its name, integer id, per-joint parameter names, state size."""
 
     name: str
     cid: int
     param_names: tuple
-    default_bounds: dict
     n_state: int
     equations: str
     description: str
@@ -86,24 +93,6 @@ class ControllerSpec:
     def full_names(self) -> list:
         return [f"{j}.{n}" for j in JOINTS for n in self.param_names]
 
-    def bounds(self, overrides: dict | None = None) -> np.ndarray:
-        """(dim, 2) array of [lower, upper], joint-major; ``overrides`` maps a parameter name (all
-        joints) or ``jointN.name`` (one joint) to ``[lower, upper]``."""
-        per = np.array([self.default_bounds[n] for n in self.param_names], dtype=np.float64)
-        b = np.tile(per, (3, 1))
-        for key, val in (overrides or {}).items():
-            names = self.full_names()
-            if key in self.param_names:
-                idx = [i for i, n in enumerate(names) if n.split(".", 1)[1] == key]
-            elif key in names:
-                idx = [names.index(key)]
-            else:
-                raise ValueError(f"bounds for controller '{self.name}': unknown parameter '{key}' "
-                                 f"(known: {', '.join(self.param_names)}, or jointN.<name>)")
-            lo, hi = _pair(val, key)
-            b[idx] = (lo, hi)
-        return b
-
     def pack(self, x) -> np.ndarray:
         """Flat parameter vector (dim,) -> the (3, P_MAX) array the compiled step takes."""
         x = check_vector(self, x)
@@ -111,19 +100,12 @@ class ControllerSpec:
         out[:, : self.n_params] = x.reshape(3, self.n_params)
         return out
 
-    def init_state(self) -> np.ndarray:
-        """The (3, S_MAX) initial state (all zeros: the paper's networks start at rest)."""
-        return np.zeros((3, S_MAX))
-
-
-def _pair(val, key):
-    try:
-        lo, hi = (float(v) for v in val)
-    except (TypeError, ValueError):
-        raise ValueError(f"bounds of '{key}' must be [lower, upper], got {val!r}") from None
-    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-        raise ValueError(f"bounds of '{key}' must be finite with lower <= upper, got {val!r}")
-    return lo, hi
+    def init_state(self, derivative_start: str = DEFAULT_DERIVATIVE_START) -> np.ndarray:
+        """The (3, S_MAX) initial state: zeros (the networks start at rest), and the ``started`` flag
+        (the last state entry) 0 for ``first_error``, 1 for ``zero`` (see :data:`DERIVATIVE_START`)."""
+        s = np.zeros((3, S_MAX))
+        s[:, self.n_state - 1] = 0.0 if check_derivative_start(derivative_start) == "first_error" else 1.0
+        return s
 
 
 def check_vector(spec: ControllerSpec, x) -> np.ndarray:
@@ -144,15 +126,15 @@ def check_vector(spec: ControllerSpec, x) -> np.ndarray:
 
 
 CONTROLLERS = {
-    "pid": ControllerSpec("pid", 0, PID_PARAMS, PID_BOUNDS, PID_STATE, "eq. 88 (baseline)",
+    "pid": ControllerSpec("pid", 0, PID_PARAMS, PID_STATE, "eq. 88 (baseline)",
                           "PID on the feedback-linearized loop with integral clamp (anti-windup)"),
-    "nn_pipd": ControllerSpec("nn_pipd", 1, networks.NN_PIPD_PARAMS, networks.NN_PIPD_BOUNDS,
+    "nn_pipd": ControllerSpec("nn_pipd", 1, networks.NN_PIPD_PARAMS,
                               networks.NN_PIPD_STATE, "eqs. 89-98",
                               "Neural controller like PIPD (recurrent 4-node layer, paired layer, incremental output)"),
-    "nn_pid": ControllerSpec("nn_pid", 2, networks.NN_PID_PARAMS, networks.NN_PID_BOUNDS,
+    "nn_pid": ControllerSpec("nn_pid", 2, networks.NN_PID_PARAMS,
                              networks.NN_PID_STATE, "eqs. 99-112",
                              "Neural network + PID with N/(s+N) filtered derivative"),
-    "elnn_pid": ControllerSpec("elnn_pid", 3, networks.ELNN_PID_PARAMS, networks.ELNN_PID_BOUNDS,
+    "elnn_pid": ControllerSpec("elnn_pid", 3, networks.ELNN_PID_PARAMS,
                                networks.ELNN_PID_STATE, "eqs. 113-122",
                                "Elman neural network like PID (context layers with self-feedback)"),
 }

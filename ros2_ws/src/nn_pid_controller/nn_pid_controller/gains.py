@@ -1,84 +1,108 @@
-"""Gains files (YAML): a controller's named parameters per joint, optional search-bound overrides.
+"""Gains files: a controller's parameters per joint as a ROS 2 parameters file.
 
-Format::
+A gains file is what ``ros2 param dump`` would write for the controller node, gains named per joint as
+ros2_controllers name them (``gains.joint1.p`` for the PID, ``gains.joint1.kp1`` for NN-PIPD)::
 
-    # free comments (save_gains writes the seed, the command, ... here)
-    controller: nn_pipd
-    header: {seed: 3, command: "..."}   # optional, free (mapping or string)
-    joint1: {kp1: 8.0, ki: 0.0, ...}    # every parameter of the controller, by name
-    joint2: {...}
-    joint3: {...}
-    bounds:                             # optional: overrides of the default search ranges
-      kd: [0.0, 2.0]                    #   one parameter, all joints
-      joint2.kp1: [0.0, 5.0]            #   one joint
+    # free comments; save_gains writes a description and the run's header here:
+    # header: {"tuned_by": "cooa_tuner tune", "seed": 1, ...}
+    /**:
+      ros__parameters:
+        controller: nn_pipd
+        derivative_start: first_error      # optional (nn_pid_controller.controllers.DERIVATIVE_START)
+        gains:
+          joint1: {kp1: 8.0, ki: 0.0, ...}  # every parameter of the controller, by name
+          joint2: {...}
+          joint3: {...}
 
-:func:`load_gains` checks the controller name, the joints (exactly joint1..joint3), missing and extra
-parameter names, that every value is a finite number, and the bounds; every problem is a
-``ValueError`` whose message names the file and the field. The flat vector is joint-major, as
+so both of these load it::
+
+    ros2 run nn_pid_controller controller --ros-args --params-file best_gains.yaml
+    ros2 run nn_pid_controller controller --ros-args -p gains_file:=best_gains.yaml
+
+The node key may be ``/**`` (any node, what :func:`save_gains` writes), a node name, or a dotted form
+(``gains.joint1.kp1: ...`` directly under ``ros__parameters``). :func:`load_gains` checks the
+structure, the controller name, the joints (exactly joint1..joint3), missing and extra parameter
+names, and that every value is a finite number; every problem is a ``ValueError`` whose message
+names the file and the field. Other controller-node parameters in the file (``trajectory``,
+``torque_limit``, ...) are allowed and ignored here (the node reads them from ``--params-file``);
+anything else is refused. The flat vector is joint-major, as
 :meth:`~nn_pid_controller.controllers.ControllerSpec.full_names` (``joint1.kp1``, ...).
 
-The example files shipped in ``config/`` are ``<controller>_default.yaml`` (:func:`default_gains_path`).
+The example files shipped in ``config/`` are ``<controller>_default.yaml`` (:func:`default_gains_path`,
+the one place that finds them).
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from manipulator_sim.topics import JOINT_NAMES
 from manipulator_sim.yaml_io import read_yaml
 
-from .controllers import JOINTS, ControllerSpec, check_vector, get_spec
+from .controllers import (DEFAULT_DERIVATIVE_START, DERIVATIVE_START, ControllerSpec, check_vector,
+                          get_spec)
 
-_TOP_KEYS = {"controller", "header", "bounds", *JOINTS}
+#: The prefix of the gains parameters: ``gains.<joint>.<name>``.
+GAINS_PREFIX = "gains"
+#: Controller-node parameters a gains file may also set (read by the node, ignored by load_gains).
+OTHER_NODE_PARAMETERS = frozenset({"trajectory", "arm_params_file", "torque_limit", "rate_hz",
+                                   "use_sim_time", "gains_file"})
+HEADER_TAG = "# header: "
 
 
 @dataclass
 class GainsFile:
     """A loaded gains file: the controller's name, the flat joint-major parameter vector, the spec,
-    and metadata (``path``, ``header`` and the ``bounds`` overrides, or ``None``)."""
+    the derivative-start convention, and metadata (``path``, ``header``: the dict written by
+    :func:`save_gains`, or None)."""
 
     controller: str
     vector: np.ndarray
     spec: ControllerSpec
+    derivative_start: str = DEFAULT_DERIVATIVE_START
     metadata: dict = field(default_factory=dict)
 
     def packed(self) -> np.ndarray:
         """The (3, P_MAX) parameter array the compiled step takes."""
         return self.spec.pack(self.vector)
 
-    def bounds(self) -> np.ndarray:
-        """(dim, 2) search bounds: the defaults with this file's overrides applied."""
-        return self.spec.bounds(self.metadata.get("bounds"))
-
     def per_joint(self) -> dict:
         """``{joint: {name: value}}``."""
         n = self.spec.n_params
         return {j: dict(zip(self.spec.param_names, self.vector[i * n:(i + 1) * n].tolist()))
-                for i, j in enumerate(JOINTS)}
+                for i, j in enumerate(JOINT_NAMES)}
+
+    def parameters(self) -> dict:
+        """``{"gains.joint1.kp1": value, ...}``: the node's parameter names."""
+        return gains_parameters(self.spec, self.vector)
+
+
+def gains_parameter_names(spec: ControllerSpec) -> list:
+    """``gains.<joint>.<name>`` for every parameter of ``spec``, joint-major (the vector's order)."""
+    return [f"{GAINS_PREFIX}.{j}.{n}" for j in JOINT_NAMES for n in spec.param_names]
+
+
+def gains_parameters(spec: ControllerSpec, vector) -> dict:
+    vec = check_vector(spec, vector)
+    return dict(zip(gains_parameter_names(spec), (float(v) for v in vec)))
 
 
 def default_gains_path(controller: str) -> Path:
     """The packaged example gains file of a controller (``config/<controller>_default.yaml``)."""
     get_spec(controller)
-    return Path(str(resources.files("nn_pid_controller").joinpath(f"config/{controller}_default.yaml")))
-
-
-def _read_yaml(path, what: str) -> tuple:
-    src = f"{what} '{path}'"
-    data = read_yaml(path, src)
-    if not isinstance(data, dict):
-        raise ValueError(f"{src}: expected a mapping at the top level, got "
-                         f"{type(data).__name__ if data is not None else 'an empty file'}")
-    return data, src
+    path = Path(str(resources.files("nn_pid_controller").joinpath(f"config/{controller}_default.yaml")))
+    if not path.is_file():
+        raise ValueError(f"no default gains file for controller '{controller}' ({path}); give gains_file")
+    return path
 
 
 def _number(val, where: str) -> float:
-    """A finite float from a YAML value. Numeric strings are accepted because PyYAML (YAML 1.1)
-    reads ``1e-3`` (no dot) as a string."""
+    """A finite float from a YAML value (PyYAML reads ``1e-3``, without a dot, as a string)."""
     if isinstance(val, bool):
         raise ValueError(f"{where} must be a number, got {val!r}")
     if isinstance(val, (int, float)):
@@ -95,117 +119,113 @@ def _number(val, where: str) -> float:
     return x
 
 
-def _bounds_overrides(raw, spec: ControllerSpec | None, src: str) -> dict:
-    if raw is None:
-        return {}
-    if not isinstance(raw, dict):
-        raise ValueError(f"{src}: 'bounds' must be a mapping of parameter name -> [lower, upper]")
+def _flatten(d: dict, prefix: str = "") -> dict:
+    """Nested mappings -> dotted keys (as rcl reads a parameters file)."""
     out = {}
-    for key, val in raw.items():
-        key = str(key)
-        if not isinstance(val, (list, tuple)) or len(val) != 2:
-            raise ValueError(f"{src}: bounds of '{key}' must be [lower, upper], got {val!r}")
-        lo = _number(val[0], f"{src}: lower bound of '{key}'")
-        hi = _number(val[1], f"{src}: upper bound of '{key}'")
-        if lo > hi:
-            raise ValueError(f"{src}: bounds of '{key}' must have lower <= upper, got [{lo}, {hi}]")
-        out[key] = (lo, hi)
-    if spec is not None:
-        try:
-            spec.bounds(out)
-        except ValueError as exc:
-            raise ValueError(f"{src}: {exc}") from None
+    for k, v in d.items():
+        key = f"{prefix}.{k}" if prefix else str(k)
+        if isinstance(v, dict):
+            out.update(_flatten(v, key))
+        else:
+            out[key] = v
     return out
+
+
+def _node_parameters(data, src: str) -> dict:
+    """The ``ros__parameters`` mapping of the file's node entry, flattened."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{src}: expected a ROS parameters file (a node name such as '/**' with a "
+                         f"'ros__parameters' mapping), got "
+                         f"{type(data).__name__ if data is not None else 'an empty file'}")
+    entries = {}
+    for node, body in data.items():
+        if not isinstance(body, dict) or "ros__parameters" not in body:
+            raise ValueError(f"{src}: top-level key '{node}' must be a node name holding 'ros__parameters' "
+                             f"(a gains file looks like '/**: {{ros__parameters: {{controller: ..., gains: ...}}}}')")
+        extra = set(body) - {"ros__parameters"}
+        if extra:
+            raise ValueError(f"{src}: node '{node}': unknown field(s) {sorted(map(str, extra))} beside 'ros__parameters'")
+        params = body["ros__parameters"]
+        if not isinstance(params, dict):
+            raise ValueError(f"{src}: '{node}.ros__parameters' must be a mapping")
+        entries[str(node)] = _flatten(params)
+    with_gains = {n: p for n, p in entries.items() if "controller" in p or any(k.startswith(GAINS_PREFIX + ".") for k in p)}
+    if len(with_gains) != 1:
+        raise ValueError(f"{src}: expected exactly one node entry with 'controller' and 'gains', found "
+                         f"{len(with_gains)} ({', '.join(with_gains) or 'none'})")
+    return next(iter(with_gains.values()))
+
+
+def read_header(path) -> dict | None:
+    """The ``# header: {json}`` comment of a gains file, or None."""
+    for line in Path(path).read_text().splitlines():
+        if line.startswith(HEADER_TAG):
+            try:
+                h = json.loads(line[len(HEADER_TAG):])
+            except json.JSONDecodeError:
+                return None
+            return h if isinstance(h, dict) else None
+    return None
 
 
 def load_gains(path) -> GainsFile:
     """Load and validate a gains file (see the module docstring); ``ValueError`` on any problem."""
-    data, src = _read_yaml(path, "gains file")
-    if "controller" not in data:
-        raise ValueError(f"{src}: missing field 'controller'")
+    src = f"gains file '{path}'"
+    params = _node_parameters(read_yaml(path, src), src)
+    if "controller" not in params:
+        raise ValueError(f"{src}: missing parameter 'controller'")
     try:
-        spec = get_spec(data["controller"])
+        spec = get_spec(params["controller"])
     except ValueError as exc:
-        raise ValueError(f"{src}: field 'controller': {exc}") from None
-    extra = sorted(str(k) for k in set(data) - _TOP_KEYS)
-    if extra:
-        raise ValueError(f"{src}: unknown field(s) {extra} (allowed: controller, header, bounds, "
-                         f"{', '.join(JOINTS)}; the arm has exactly {len(JOINTS)} joints)")
-    missing_j = [j for j in JOINTS if j not in data]
+        raise ValueError(f"{src}: parameter 'controller': {exc}") from None
+    ds = params.get("derivative_start", DEFAULT_DERIVATIVE_START)
+    if ds not in DERIVATIVE_START:
+        raise ValueError(f"{src}: parameter 'derivative_start' must be one of {', '.join(DERIVATIVE_START)}, got {ds!r}")
+    gains = {k[len(GAINS_PREFIX) + 1:]: v for k, v in params.items() if k.startswith(GAINS_PREFIX + ".")}
+    others = sorted(k for k in params if not k.startswith(GAINS_PREFIX + ".")
+                    and k not in {"controller", "derivative_start"} | OTHER_NODE_PARAMETERS)
+    if others:
+        raise ValueError(f"{src}: unknown parameter(s) {others} (a gains file holds 'controller', "
+                         f"'derivative_start', 'gains.<joint>.<name>' and the controller node's parameters)")
+    if GAINS_PREFIX in params:
+        raise ValueError(f"{src}: 'gains' must be a mapping of joint -> {{name: value}}")
+    by_joint = {}
+    for key, val in gains.items():
+        joint, _, name = key.partition(".")
+        if not name or "." in name:
+            raise ValueError(f"{src}: 'gains.{key}': expected gains.<joint>.<parameter> with joints "
+                             f"{', '.join(JOINT_NAMES)}")
+        by_joint.setdefault(joint, {})[name] = val
+    unknown_j = sorted(set(by_joint) - set(JOINT_NAMES))
+    if unknown_j:
+        raise ValueError(f"{src}: unknown joint(s) {unknown_j} under 'gains' (the arm has exactly "
+                         f"{len(JOINT_NAMES)} joints: {', '.join(JOINT_NAMES)})")
+    missing_j = [j for j in JOINT_NAMES if j not in by_joint]
     if missing_j:
-        raise ValueError(f"{src}: missing joint(s) {missing_j}: a gains file has one parameter set per "
-                         f"joint ({', '.join(JOINTS)})")
+        raise ValueError(f"{src}: missing joint(s) {missing_j} under 'gains': a gains file has one parameter "
+                         f"set per joint ({', '.join(JOINT_NAMES)})")
     vector = []
-    for j in JOINTS:
-        block = data[j]
-        if not isinstance(block, dict):
-            raise ValueError(f"{src}: '{j}' must be a mapping of parameter name -> value, got {block!r}")
-        keys = {str(k) for k in block}
-        missing = [n for n in spec.param_names if n not in keys]
-        unknown = sorted(keys - set(spec.param_names))
+    for j in JOINT_NAMES:
+        block = by_joint[j]
+        missing = [n for n in spec.param_names if n not in block]
+        unknown = sorted(set(block) - set(spec.param_names))
         if missing or unknown:
             parts = []
             if missing:
                 parts.append(f"missing parameter(s) {missing}")
             if unknown:
                 parts.append(f"unknown parameter(s) {unknown}")
-            raise ValueError(f"{src}: '{j}' of controller '{spec.name}': " + "; ".join(parts)
+            raise ValueError(f"{src}: 'gains.{j}' of controller '{spec.name}': " + "; ".join(parts)
                              + f" (expected: {', '.join(spec.param_names)})")
-        by_name = {str(k): v for k, v in block.items()}
         for n in spec.param_names:
-            vector.append(_number(by_name[n], f"{src}: '{j}.{n}'"))
-    overrides = _bounds_overrides(data.get("bounds"), spec, src)
-    header = data.get("header")
+            vector.append(_number(block[n], f"{src}: 'gains.{j}.{n}'"))
     vec = check_vector(spec, vector)
-    return GainsFile(spec.name, vec, spec,
-                     {"path": str(path), "header": header, "bounds": overrides or None})
-
-
-def load_bounds(path, controller: "str | ControllerSpec | None" = None) -> dict:
-    """Search-range overrides from a YAML file: either a top-level ``bounds:`` mapping (a gains file
-    also qualifies) or the whole file as ``{name: [lower, upper]}``, names as in
-    :meth:`ControllerSpec.bounds` (``kd`` for all joints, ``joint2.kd`` for one). A ``controller:``
-    field in the file, or the ``controller`` argument (a name or a spec), validates the names; both
-    given must agree. Returns ``{name: (lower, upper)}`` for :meth:`ControllerSpec.bounds`."""
-    if isinstance(controller, ControllerSpec):
-        controller = controller.name
-    data, src = _read_yaml(path, "bounds file")
-    file_ctrl = data.get("controller")
-    if controller is not None and file_ctrl is not None and file_ctrl != controller:
-        raise ValueError(f"{src}: field 'controller' is '{file_ctrl}' but bounds for '{controller}' "
-                         f"were asked for")
-    name = controller if controller is not None else file_ctrl
-    spec = None
-    if name is not None:
-        try:
-            spec = get_spec(name)
-        except ValueError as exc:
-            raise ValueError(f"{src}: field 'controller': {exc}") from None
-    if "bounds" in data:
-        extra = sorted(str(k) for k in set(data) - _TOP_KEYS)
-        if extra:
-            raise ValueError(f"{src}: unknown field(s) {extra}")
-        raw = data["bounds"]
-    else:
-        raw = {k: v for k, v in data.items() if k not in ("controller", "header")}
-    return _bounds_overrides(raw, spec, src)
-
-
-def _plain(obj):
-    """``obj`` with numpy scalars/arrays and tuples made plain YAML-safe Python (others as str)."""
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if obj is None or isinstance(obj, (bool, int, float, str)):
-        return obj
-    return str(obj)
+    return GainsFile(spec.name, vec, spec, ds, {"path": str(path), "header": read_header(path)})
 
 
 def _fmt(x: float) -> str:
-    """A float as YAML that PyYAML reads back as the same float (``1e-05`` would be a string)."""
+    """A float as YAML that PyYAML and rcl both read back as the same double (``1e-05`` would be a
+    string for PyYAML, ``2500`` an integer for rcl)."""
     s = repr(float(x))
     if "e" in s and "." not in s.split("e")[0]:
         m, ex = s.split("e")
@@ -213,37 +233,44 @@ def _fmt(x: float) -> str:
     return s
 
 
-def save_gains(path, controller: str, vector, header: dict | str | None = None,
-               bounds: dict | None = None) -> Path:
-    """Write a gains file that :func:`load_gains` reads back to the same vector (bit for bit).
-
-    ``header`` (a mapping, e.g. ``{"seed": 3, "command": "..."}``, or a string) is written both as
-    comment lines at the top and, for readers, as the ``header:`` field. ``bounds`` (optional)
-    becomes the ``bounds:`` overrides."""
+def save_gains(path, controller: str, vector, header: dict | None = None, derivative_start: str | None = None,
+               comment: str = "") -> Path:
+    """Write a gains file that :func:`load_gains` reads back to the same vector (bit for bit) and that
+    ``--params-file`` loads. ``header`` (a JSON-able mapping, e.g. ``{"seed": 3, "command": "..."}``)
+    goes into readable comment lines and one ``# header: {json}`` line; ``comment`` (free text) into
+    comment lines before them."""
     spec = get_spec(controller)
     vec = check_vector(spec, vector)
+    if derivative_start is not None and derivative_start not in DERIVATIVE_START:
+        raise ValueError(f"'derivative_start' must be one of {', '.join(DERIVATIVE_START)}, got {derivative_start!r}")
     lines = [f"# Gains of controller '{spec.name}' ({spec.equations}): {spec.description}.",
-             f"# {spec.n_params} parameters per joint, {spec.dim} in all."]
-    if isinstance(header, dict):
-        lines += [f"# {k}: {' '.join(str(v).splitlines())}" for k, v in header.items()]
-    elif header:
-        lines += [f"# {ln}" if ln.strip() else "#" for ln in str(header).splitlines()]
-    lines.append(f"controller: {spec.name}")
+             f"# {spec.n_params} parameters per joint, {spec.dim} in all. Load with",
+             "#   ros2 run nn_pid_controller controller --ros-args --params-file <this file>",
+             "# or -p gains_file:=<this file>."]
+    lines += [f"# {ln}" if ln.strip() else "#" for ln in str(comment).splitlines()]
     if header:
-        dumped = yaml.safe_dump({"header": _plain(header)}, default_flow_style=False,
-                                sort_keys=False, width=1000)
-        lines += dumped.rstrip("\n").splitlines()
+        if not isinstance(header, dict):
+            raise ValueError("save_gains: 'header' must be a mapping")
+        lines += [f"#   {k}: {' '.join(str(v).splitlines())}" for k, v in header.items()]
+        lines.append(HEADER_TAG + json.dumps(header, default=_json_default, separators=(", ", ": ")))
+    lines += ["/**:", "  ros__parameters:", f"    controller: {spec.name}"]
+    if derivative_start is not None:
+        lines.append(f"    derivative_start: {derivative_start}")
+    lines.append(f"    {GAINS_PREFIX}:")
     n = spec.n_params
-    for i, j in enumerate(JOINTS):
-        lines.append(f"{j}:")
+    for i, j in enumerate(JOINT_NAMES):
+        lines.append(f"      {j}:")
         for k, name in enumerate(spec.param_names):
-            lines.append(f"  {name}: {_fmt(vec[i * n + k])}")
-    if bounds:
-        checked = _bounds_overrides(bounds, spec, "save_gains")
-        lines.append("bounds:")
-        for key, (lo, hi) in checked.items():
-            lines.append(f"  {key}: [{_fmt(lo)}, {_fmt(hi)}]")
+            lines.append(f"        {name}: {_fmt(vec[i * n + k])}")
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     p.write_text("\n".join(lines) + "\n")
     return p
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)

@@ -1,22 +1,32 @@
 """The paper's three NN-enhanced PID controllers (section 4, eqs. 89-122), per joint, in discrete time.
 
 Interface contract (used by :mod:`nn_pid_controller.controllers`): for each controller a tuple of
-per-joint parameter names ``*_PARAMS``, a dict of default search bounds ``*_BOUNDS`` {name: (lo, hi)},
-a state size ``*_STATE`` and an njit ``*_step(p, s, e, h) -> v`` that reads this joint's parameters
-``p[0:n_params]``, updates this joint's state ``s[0:n_state]`` in place and returns V for this joint.
+per-joint parameter names ``*_PARAMS``, a state size ``*_STATE`` and an njit ``*_step(p, s, e, h) -> v``
+that reads this joint's parameters ``p[0:n_params]``, updates this joint's state ``s[0:n_state]`` in place and returns V for this joint.
 Each joint n = 1..3 has its own parameter set and its own state (``shared/notes/paper-notes.md``).
 A step allocates nothing and never raises; a non-finite input or parameter gives a non-finite V
 (the batch engine then marks the episode diverged).
 
 Closed loop (section 3, with the sign of ``shared/notes/paper-notes.md``): the computed torque on the
 nominal model makes every joint a double integrator ``e'' = -V`` (e = theta_r - theta), sampled at
-h = 1 ms. All bounds below are chosen for that loop; docs/controllers.md has the full account.
+h = 1 ms. The search bounds are in :mod:`nn_pid_controller.bounds`.
 
-Initial conditions: the paper's zero initial conditions. Every delayed value (e(-1), e(-2), O(-1),
-C(-1), N(-1), T(-1), the filter state f(-1)) and every accumulator (the integral sums) is 0 at k = 0,
-so the first derivative sample is e(0)/h (the "derivative kick" of a controller switched on with an
-error). In NN-PIPD and ELNN-PID that sample goes through a saturating activation; in NN+PID through
-the N/(s+N) filter (impulse area Kd e(0), spread over ~1/N s).
+Initial conditions: zero for every network state and accumulator (O(-1), C(-1), N(-1), T(-1), the
+integral sums), as the paper's equations imply. The error history before the start (e(-1), e(-2) and
+NN+PID's filter state f(-1)) follows ONE convention for all four controllers, selected by
+``derivative_start`` (:data:`nn_pid_controller.controllers.DERIVATIVE_START`):
+
+* ``first_error`` (the default): the error before the start equals the first error, e(-1) = e(-2) =
+  f(-1) = e(0), so the first derivative sample is 0 -- no "derivative kick", as a practitioner's PID
+  (and ros2_controllers' ``pid_controller``) starts; the kick's size would be e(0)/h, an artefact of
+  the sampling step, not of the structure;
+* ``zero``: the paper's literal zero initial conditions, e(-1) = e(-2) = f(-1) = 0, so the first
+  derivative sample is e(0)/h (in NN-PIPD and ELNN-PID it goes through a saturating activation, in
+  NN+PID through the N/(s+N) filter).
+
+Each step reads the history through ``first = 1 - started`` (the last state entry is the ``started``
+flag): ``e_prev = s_prev + first (e - s_prev)``, branch-free; :meth:`ControllerSpec.init_state` sets
+the flag to 0 for ``first_error`` (the first step substitutes e(0)) and to 1 for ``zero``.
 
 Activations: H(x) = 4/(1+e^-x) - 2 (eq. 95) and H(x) = 2/(1+e^-x) - 1 (eqs. 103, 119), as printed,
 with the argument of exp clamped: for x < -700 the value is the saturation level to double precision
@@ -42,24 +52,7 @@ The pairing follows the paper: eq. 96 pairs O1_1 (P1/I) with O1_4 (P2/D), eq. 97
 with O1_3 (P2/D). Layer 2 is linear (no activation is printed). Parameter order: kp1 ki kp2 kd,
 v11..v44 and vv11..vv44 in row order (the printed matrices' indices), w1..w4.
 
-Bounds, and why. Near e = 0 H has slope 1 and saturates at +/-2, so the gain that gives V its size
-(10^2..10^3 rad/s^2 per rad) must sit after H: vv feed-forward in [0, 10] times w in [0, 10]. The
-inputs' K's are in [0, 10] (kp1, kp2: even the largest reaches H's knee, |x| ~ 2, only at
-|e| ~ 0.2 rad, the training errors' size), ki in [0, 20] and kd in [0, 1] (kd e' reaches the knee at
-|e'| ~ 2 rad/s). The linearized controller of a uniform sample of the box is a PID with median gains
-Kp ~ 1.2e3, Ki ~ 1.1e3, Kd ~ 58 (damping ratio ~ 0.85 on e'' = -V). The incremental output
-(98) is an integrator: without output feedback (and recurrence) the D, P and I nodes act as
-proportional, integral and double-integral terms of V, and the loop e'' = -V is
-s^4 + c2 s^2 + c1 s + c0: no s^3 term, unstable for any gains. The output feedback vv14..vv44 removes it: with
-beta = sum_j w_j vv_j4, T(k) = (1 + beta) T(k-1) + (feed-forward), so beta = -1 gives a positional
-PID and -2 < beta < 0 a stable leaky integrator. Hence vv14..vv44 in [-0.05, 0] and w in [0, 10] give
-beta in [-2, 0]; with the layer-2 self-recurrence vv13..vv43 in [0, 0.5] the output loop
-(z^2 - (1 + s + beta) z + s for equal s) stays stable for every beta in (-2(1+s), 0). Layer-1 self-
-recurrence v13..v24 in [0, 0.5] (a low-pass with DC gain <= 2), and the layer-2 -> layer-1 feedback
-v31..v42 in [-0.03, 0.03] keeps that loop's gain |vv d| <= 0.3. Feed-forward weights, K's and w are
-non-negative: H is odd, so flipping the signs of a hidden node's incoming and outgoing weights gives
-the same controller; fixing the signs removes these duplicate optima and keeps every linearized path
-gain positive, which negative feedback on e'' = -V needs.
+Bounds: :mod:`nn_pid_controller.bounds` (the reasoning is in its docstring).
 
 NN+PID (eqs. 99-112), 31 parameters per joint
 ---------------------------------------------
@@ -77,19 +70,7 @@ Holding e(k) rather than e(k-1) (the strictly causal ZOH equivalent) avoids an e
 delay in D; the sample e(k) is available when V(k) is computed. Parameter order: kp ki kd n,
 v11..v33, vv11..vv33, w11..w33 (row-major).
 
-Bounds, and why. With all network weights zero this is the PID V = kp e + ki I + kd D, whose loop is
-s^3 + kd s^2 + kp s + ki (plus the filter lag): stable iff kp kd > ki. kp in [0, 2500] (bandwidth up
-to 50 rad/s, far below 1 kHz sampling), kd in [0, 100] (critical damping at kd = 2 sqrt(kp) <= 100;
-the derivative kick kd e(0) <= 15 rad/s of joint speed at the training errors of 0.15 rad), ki in
-[0, 5000] (as the baseline PID) and n in [10, 1000] rad/s (the filter must be faster than the loop;
-n h <= 1). The network terms are bounded, |O3_i| <= sum_j |w_ij|, so they cannot destabilize a
-stable PID: they act as bounded offsets of the error, its integral and its filtered derivative
-(their accumulators N only integrate, so after a transient the offsets are nearly constant and the
-integral action absorbs them). The w range sets how large the offsets can be, and the tracking of
-random points degrades in proportion (median max|e| after 2 s over random samples: 0.0035 rad with
-w = 0, 0.029 for |w| <= 0.005, 0.052 for 0.01, 0.12 for 0.025, 0.25 for 0.05); w in [-0.01, 0.01]
-caps each offset at 0.03 (rad, rad s, rad/s). v and vv in [-1, 1]. Signs are free: a bounded additive
-term is harmless whatever its sign.
+Bounds: :mod:`nn_pid_controller.bounds` (the reasoning is in its docstring).
 
 ELNN-PID (eqs. 113-122), 48 parameters per joint
 ------------------------------------------------
@@ -102,48 +83,30 @@ ELNN-PID (eqs. 113-122), 48 parameters per joint
 Eq. 121's first entry of the context matrix prints vv11; it is vvc11. Parameter order: kp ki kd,
 v11..v33, vc11..vc33, p1..p3, vv11..vv33, vvc11..vvc33, pp1..pp3, w1..w3.
 
-Bounds, and why. H has slope 1/2 at 0 and saturates at +/-1, so again the gain sits after H:
-vv in [0, 10], w in [0, 10]; kp in [0, 20], ki in [0, 100], kd in [0, 2], v in [0, 1]. A typical point
-(uniform sample) has linearized median gains Kp ~ 4.2e2, Ki ~ 2.1e3, Kd ~ 44 (Kp Kd >> Ki); ki up
-to 100 admits a triple closed-loop pole at -15 rad/s (the example file). The largest kp puts kp e at
-H's knee (|x| ~ 2) for |e| ~ 0.1 rad, the largest kd for |e'| ~ 1 rad/s. The context loops are
-C1(k) = H(N1(k-1)) + (vc + diag p) C1(k-1) and C2(k) = vv O1(k-1) + (vvc + diag pp) C2(k-1); with
-p, pp in [0, 0.9] and vc, vvc in [-0.03, 0.03] every Gershgorin disc lies inside radius 0.99, so both
-are stable over the whole box (an unstable context grows exponentially whatever the error does).
-Feed-forward signs are fixed as for NN-PIPD (the same odd-H symmetry argument).
+Bounds: :mod:`nn_pid_controller.bounds` (the reasoning is in its docstring).
 """
 
 import numpy as np
 from numba import njit
 
 
-def _names(prefix, rows, cols):
+def names(prefix, rows, cols):
     return tuple(f"{prefix}{i}{j}" for i in range(1, rows + 1) for j in range(1, cols + 1))
 
 
 # ----------------------------------------------------------------------------------------------
 # NN-PIPD
 # ----------------------------------------------------------------------------------------------
-NN_PIPD_PARAMS = ("kp1", "ki", "kp2", "kd") + _names("v", 4, 4) + _names("vv", 4, 4) + (
+NN_PIPD_PARAMS = ("kp1", "ki", "kp2", "kd") + names("v", 4, 4) + names("vv", 4, 4) + (
     "w1", "w2", "w3", "w4")
-_PIPD_V_FF = ("v11", "v12", "v21", "v22", "v33", "v34", "v43", "v44")
-_PIPD_V_SELF = ("v13", "v14", "v23", "v24")
-_PIPD_V_FROM2 = ("v31", "v32", "v41", "v42")
-_PIPD_VV_FF = ("vv11", "vv12", "vv21", "vv22", "vv31", "vv32", "vv41", "vv42")
-_PIPD_VV_SELF = ("vv13", "vv23", "vv33", "vv43")
-_PIPD_VV_T = ("vv14", "vv24", "vv34", "vv44")
-NN_PIPD_BOUNDS = {
-    "kp1": (0.0, 10.0), "ki": (0.0, 20.0), "kp2": (0.0, 10.0), "kd": (0.0, 1.0),
-    **{n: (0.0, 1.0) for n in _PIPD_V_FF},
-    **{n: (0.0, 0.5) for n in _PIPD_V_SELF},
-    **{n: (-0.03, 0.03) for n in _PIPD_V_FROM2},
-    **{n: (0.0, 10.0) for n in _PIPD_VV_FF},
-    **{n: (0.0, 0.5) for n in _PIPD_VV_SELF},
-    **{n: (-0.05, 0.0) for n in _PIPD_VV_T},
-    **{n: (0.0, 10.0) for n in ("w1", "w2", "w3", "w4")},
-}
-# e(k-1), integral sum, O1_1..O1_4 (k-1), O2_1..O2_4 (k-1), T(k-1)
-NN_PIPD_STATE = 11
+PIPD_V_FF = ("v11", "v12", "v21", "v22", "v33", "v34", "v43", "v44")
+PIPD_V_SELF = ("v13", "v14", "v23", "v24")
+PIPD_V_FROM2 = ("v31", "v32", "v41", "v42")
+PIPD_VV_FF = ("vv11", "vv12", "vv21", "vv22", "vv31", "vv32", "vv41", "vv42")
+PIPD_VV_SELF = ("vv13", "vv23", "vv33", "vv43")
+PIPD_VV_T = ("vv14", "vv24", "vv34", "vv44")
+# e(k-1), integral sum, O1_1..O1_4 (k-1), O2_1..O2_4 (k-1), T(k-1), started flag
+NN_PIPD_STATE = 12
 
 
 #: exp's argument is clamped at this value: e^700 ~ 1e304 is finite, and 1 / (1 + e^700) is 0 to double
@@ -170,11 +133,13 @@ def _h_sig(x):
 def nn_pipd_step(p, s, e, h):
     """One step of NN-PIPD (eqs. 89-98) for one joint; see the module docstring."""
     # first hidden layer: P1, I, P2, D (eqs. 89-92)
+    first = 1.0 - s[11]                 # 1.0 on the first step with derivative_start = first_error
+    e1 = s[0] + first * (e - s[0])      # e(k-1)
     isum = s[1] + h * e
     pp1 = p[0] * e
     ii = p[1] * isum
     pp2 = p[2] * e
-    dd = p[3] * (e - s[0]) / h
+    dd = p[3] * (e - e1) / h
     # second layer (eqs. 93-94); p[4:20] = v11..v44 in row order
     o11 = _h_pipd(p[4] * pp1 + p[5] * ii) + p[6] * s[2] + p[12] * s[6]
     o12 = _h_pipd(p[8] * pp1 + p[9] * ii) + p[7] * s[3] + p[13] * s[7]
@@ -199,28 +164,24 @@ def nn_pipd_step(p, s, e, h):
     s[8] = o23
     s[9] = o24
     s[10] = t
+    s[11] = 1.0
     return t
 
 
 # ----------------------------------------------------------------------------------------------
 # NN+PID
 # ----------------------------------------------------------------------------------------------
-NN_PID_PARAMS = ("kp", "ki", "kd", "n") + _names("v", 3, 3) + _names("vv", 3, 3) + _names("w", 3, 3)
-NN_PID_BOUNDS = {
-    "kp": (0.0, 2500.0), "ki": (0.0, 5000.0), "kd": (0.0, 100.0), "n": (10.0, 1000.0),
-    **{n: (-1.0, 1.0) for n in _names("v", 3, 3)},
-    **{n: (-1.0, 1.0) for n in _names("vv", 3, 3)},
-    **{n: (-0.01, 0.01) for n in _names("w", 3, 3)},
-}
-# e(k-1), e(k-2), N1_1..N1_3 (k-1), N2_1..N2_3 (k-1), integral sum, f(k-1)
-NN_PID_STATE = 10
+NN_PID_PARAMS = ("kp", "ki", "kd", "n") + names("v", 3, 3) + names("vv", 3, 3) + names("w", 3, 3)
+# e(k-1), e(k-2), N1_1..N1_3 (k-1), N2_1..N2_3 (k-1), integral sum, f(k-1), started flag
+NN_PID_STATE = 11
 
 
 @njit(cache=True)
 def nn_pid_step(p, s, e, h):
     """One step of NN+PID (eqs. 99-112) for one joint; see the module docstring."""
-    e1 = s[0]
-    e2 = s[1]
+    first = 1.0 - s[10]                 # 1.0 on the first step with derivative_start = first_error
+    e1 = s[0] + first * (e - s[0])      # e(k-1)
+    e2 = s[1] + first * (e - s[1])      # e(k-2)
     # first hidden layer, accumulated net input (eqs. 99-100); p[4:13] = v11..v33
     n11 = s[2] + p[4] * e + p[5] * e1 + p[6] * e2
     n12 = s[3] + p[7] * e + p[8] * e1 + p[9] * e2
@@ -242,10 +203,9 @@ def nn_pid_step(p, s, e, h):
     # P, I, filtered D (eqs. 105-108)
     isum = s[8] + h * e
     a = np.exp(-p[3] * h)
-    f_prev = s[9]
+    f_prev = s[9] + first * (e - s[9])  # f(k-1)
     f = a * f_prev + (1.0 - a) * e
     d = (f - f_prev) / h
-    # e(k-2) <- e(k-1) before e(k-1) <- e(k): under NUMBA_DISABLE_JIT `e1` is a view of s[0]
     s[1] = e1
     s[0] = e
     s[2] = n11
@@ -256,6 +216,7 @@ def nn_pid_step(p, s, e, h):
     s[7] = n23
     s[8] = isum
     s[9] = f
+    s[10] = 1.0
     # eqs. 109-112
     return p[0] * (o31 + e) + p[1] * (o32 + isum) + p[2] * (o33 + d)
 
@@ -263,31 +224,23 @@ def nn_pid_step(p, s, e, h):
 # ----------------------------------------------------------------------------------------------
 # ELNN-PID
 # ----------------------------------------------------------------------------------------------
-ELNN_PID_PARAMS = (("kp", "ki", "kd") + _names("v", 3, 3) + _names("vc", 3, 3) + ("p1", "p2", "p3")
-                   + _names("vv", 3, 3) + _names("vvc", 3, 3) + ("pp1", "pp2", "pp3")
+ELNN_PID_PARAMS = (("kp", "ki", "kd") + names("v", 3, 3) + names("vc", 3, 3) + ("p1", "p2", "p3")
+                   + names("vv", 3, 3) + names("vvc", 3, 3) + ("pp1", "pp2", "pp3")
                    + ("w1", "w2", "w3"))
-ELNN_PID_BOUNDS = {
-    "kp": (0.0, 20.0), "ki": (0.0, 100.0), "kd": (0.0, 2.0),
-    **{n: (0.0, 1.0) for n in _names("v", 3, 3)},
-    **{n: (-0.03, 0.03) for n in _names("vc", 3, 3)},
-    **{n: (0.0, 0.9) for n in ("p1", "p2", "p3")},
-    **{n: (0.0, 10.0) for n in _names("vv", 3, 3)},
-    **{n: (-0.03, 0.03) for n in _names("vvc", 3, 3)},
-    **{n: (0.0, 0.9) for n in ("pp1", "pp2", "pp3")},
-    **{n: (0.0, 10.0) for n in ("w1", "w2", "w3")},
-}
-# e(k-1), integral sum, O1_1..3 (k-1), C1_1..3 (k-1), O2_1..3 (k-1), C2_1..3 (k-1)
-ELNN_PID_STATE = 14
+# e(k-1), integral sum, O1_1..3 (k-1), C1_1..3 (k-1), O2_1..3 (k-1), C2_1..3 (k-1), started flag
+ELNN_PID_STATE = 15
 
 
 @njit(cache=True)
 def elnn_pid_step(p, s, e, h):
     """One step of ELNN-PID (eqs. 113-122) for one joint; see the module docstring."""
     # P, I, D nodes (eqs. 113-115)
+    first = 1.0 - s[14]                 # 1.0 on the first step with derivative_start = first_error
+    e1 = s[0] + first * (e - s[0])      # e(k-1)
     isum = s[1] + h * e
     pn = p[0] * e
     inn = p[1] * isum
-    dn = p[2] * (e - s[0]) / h
+    dn = p[2] * (e - e1) / h
     # context of layer 1 (eq. 117); p[21:24] = p1..p3
     c11 = s[2] + p[21] * s[5]
     c12 = s[3] + p[22] * s[6]
@@ -321,5 +274,6 @@ def elnn_pid_step(p, s, e, h):
     s[11] = c21
     s[12] = c22
     s[13] = c23
+    s[14] = 1.0
     # output (eq. 122); p[45:48] = w1..w3
     return p[45] * o21 + p[46] * o22 + p[47] * o23

@@ -12,12 +12,15 @@ step: 3.49e-5 at 2 ms, 8.73e-6 at 0.5 ms, 4.37e-6 at 0.25 ms -- the floor is thi
 error (0.15 rad) has long decayed (e^{-30} at 2 s). The assertions allow ~40 % above the measured
 values; a sign error, a model mismatch or a wrong gain gives errors orders of magnitude larger.
 """
+import math
+
 import numpy as np
 import pytest
 from numba import njit
 
 from manipulator_sim.dynamics import NO_DISTURBANCE, ArmParams, plant_step
 from manipulator_sim.scenarios import get_scenarios
+from nn_pid_controller.bounds import search_space
 from nn_pid_controller.controllers import S_MAX, get_spec
 from nn_pid_controller.feedback import control_step
 from nn_pid_controller.gains import default_gains_path, load_gains
@@ -55,13 +58,16 @@ def test_pid_default_tracks():
     g = load_gains(default_gains_path("pid"))
     ok, e_after, e_all = python_loop("pid", g.vector)
     assert ok
-    assert e_all == pytest.approx(0.15, abs=1e-9)  # the loop really starts 0.15 rad off
-    assert e_after < 2.5e-5, f"max |e| after {T_SETTLE} s = {e_after:.3g} rad (measured 1.75e-5)"
+    # the loop really starts off the reference: train_ic2 is 0.15 rad from (0, -0.7, -1), the paper
+    # path starts at (0, -0.7071, -1)
+    assert e_all == pytest.approx(0.15 + math.sqrt(0.5) - 0.7, abs=1e-9)
+    assert e_after < 3.5e-5, f"max |e| after {T_SETTLE} s = {e_after:.3g} rad (measured 2.37e-5)"
 
 
-# measured max |e| after 2 s from train_ic2: nn_pipd 5.893e-5 (a PD 400 e + 40 e'), nn_pid and
-# elnn_pid 1.745e-5 (PIDs with a triple pole at -15 rad/s, like pid_default)
-EXAMPLE_BOUND = {"nn_pipd": 8.0e-5, "nn_pid": 2.5e-5, "elnn_pid": 2.5e-5}
+# measured max |e| after 2 s from train_ic2 on the paper path: nn_pipd 1.075e-4 (a PD 400 e + 40 e'),
+# nn_pid and elnn_pid 2.38e-5 (PIDs with a triple pole at -15 rad/s, like pid_default): the floor set
+# by the 1 ms sample-and-hold of the computed torque
+EXAMPLE_BOUND = {"nn_pipd": 1.6e-4, "nn_pid": 3.5e-5, "elnn_pid": 3.5e-5}
 
 
 @pytest.mark.parametrize("name", list(EXAMPLE_BOUND))
@@ -111,7 +117,7 @@ def test_random_points_of_default_bounds_mostly_stable(name):
     sc = get_scenarios("train_ic2")[0]
     qr, _qdr, qddr = sc.trajectory.sample(sc.n_steps, sc.dt)
     arm = ArmParams().as_array()
-    b = spec.bounds()
+    b = search_space(spec).bounds
     rng = np.random.default_rng(11)
     n_ok = 0
     for _ in range(40):

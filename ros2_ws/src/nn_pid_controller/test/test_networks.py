@@ -4,7 +4,9 @@ The reference implementations below are written here, from the paper (eqs. 89-12
 of docs/controllers.md), on scalars and Python lists with explicit loops and explicit sums over the
 whole history (sum_{j=0}^{k} h e(j) is recomputed every step). They share no code with
 ``networks.py``: parameters are looked up by NAME in a dict, so a wrong name -> role mapping in the
-compiled code fails too.
+compiled code fails too. The error history before the start follows ``history`` (the
+``derivative_start`` convention): ``zero`` -- e(-1) = e(-2) = f(-1) = 0 (the paper), or
+``first_error`` -- all of them e(0) (no derivative kick).
 """
 import math
 
@@ -12,7 +14,9 @@ import numpy as np
 import pytest
 
 from nn_pid_controller import networks
-from nn_pid_controller.controllers import CONTROLLERS, P_MAX, S_MAX, controller_step, get_spec
+from nn_pid_controller.bounds import default_bounds, search_space
+from nn_pid_controller.controllers import (CONTROLLERS, DERIVATIVE_START, P_MAX, S_MAX, controller_step,
+                                           get_spec)
 
 H_STEP = 1e-3
 N_STEPS = 400
@@ -30,14 +34,19 @@ def h2(x):  # eqs. 103, 119
 # Plain transcriptions
 # ----------------------------------------------------------------------------------------------
 
-def ref_nn_pipd(prm, e, h):
+def before(e, history):
+    """e(k) for k < 0 under the convention ``history``."""
+    return 0.0 if history == "zero" else e[0]
+
+
+def ref_nn_pipd(prm, e, h, history="zero"):
     """Eqs. 89-98. prm: dict name -> value. e: list of errors. Returns the list of T(k)."""
     n = len(e)
     O1 = [[0.0] * 4 for _ in range(n)]   # O1[k][i] = O^1_{i+1}(k)
     O2 = [[0.0] * 4 for _ in range(n)]   # O2[k][i] = O^2_{i+1}(k)
     T = [0.0] * n
     for k in range(n):
-        e_km1 = e[k - 1] if k >= 1 else 0.0
+        e_km1 = e[k - 1] if k >= 1 else before(e, history)
         P1 = prm["kp1"] * e[k]                                          # (89)
         I = prm["ki"] * sum(h * e[j] for j in range(k + 1))             # (90)
         P2 = prm["kp2"] * e[k]                                          # (91)
@@ -70,7 +79,7 @@ def ref_nn_pipd(prm, e, h):
     return T
 
 
-def ref_nn_pid(prm, e, h):
+def ref_nn_pid(prm, e, h, history="zero"):
     """Eqs. 99-112, derivative filter f(k) = a f(k-1) + (1 - a) e(k), a = exp(-N h)."""
     n = len(e)
     N1 = [[0.0] * 3 for _ in range(n)]
@@ -79,7 +88,7 @@ def ref_nn_pid(prm, e, h):
     out = []
     a = math.exp(-prm["n"] * h)
     for k in range(n):
-        x = [e[k], e[k - 1] if k >= 1 else 0.0, e[k - 2] if k >= 2 else 0.0]
+        x = [e[k], e[k - 1] if k >= 1 else before(e, history), e[k - 2] if k >= 2 else before(e, history)]
         N1p = N1[k - 1] if k >= 1 else [0.0] * 3
         N2p = N2[k - 1] if k >= 1 else [0.0] * 3
         for i in range(3):                                                           # (99)
@@ -91,7 +100,7 @@ def ref_nn_pid(prm, e, h):
         O3 = [sum(prm[f"w{i + 1}{c + 1}"] * O2[c] for c in range(3)) for i in range(3)]  # (104)
         P = e[k]                                                                     # (105)
         I = sum(h * e[j] for j in range(k + 1))                                      # (106)
-        fp = f[k - 1] if k >= 1 else 0.0
+        fp = f[k - 1] if k >= 1 else before(e, history)
         f[k] = a * fp + (1.0 - a) * e[k]                                             # (107)
         D = (f[k] - fp) / h                                                          # (108)
         u1 = prm["kp"] * (O3[0] + P)                                                 # (109)
@@ -101,7 +110,7 @@ def ref_nn_pid(prm, e, h):
     return out
 
 
-def ref_elnn_pid(prm, e, h):
+def ref_elnn_pid(prm, e, h, history="zero"):
     """Eqs. 113-122 (eq. 121's vv11 in the context matrix read as vvc11)."""
     n = len(e)
     O1 = [[0.0] * 3 for _ in range(n)]
@@ -110,7 +119,7 @@ def ref_elnn_pid(prm, e, h):
     C2 = [[0.0] * 3 for _ in range(n)]
     out = []
     for k in range(n):
-        e_km1 = e[k - 1] if k >= 1 else 0.0
+        e_km1 = e[k - 1] if k >= 1 else before(e, history)
         x = [prm["kp"] * e[k],                                            # (113)
              prm["ki"] * sum(h * e[j] for j in range(k + 1)),             # (114)
              prm["kd"] * (e[k] - e_km1) / h]                              # (115)
@@ -137,10 +146,10 @@ STEPS = {"nn_pipd": networks.nn_pipd_step, "nn_pid": networks.nn_pid_step,
          "elnn_pid": networks.elnn_pid_step}
 
 
-def run_compiled(name, prm, e, h):
+def run_compiled(name, prm, e, h, history="zero"):
     spec = get_spec(name)
     p = np.array([prm[n] for n in spec.param_names], dtype=np.float64)
-    s = np.zeros(spec.n_state)
+    s = spec.init_state(history)[0, :spec.n_state].copy()
     return [STEPS[name](p, s, float(ek), h) for ek in e]
 
 
@@ -154,7 +163,8 @@ def random_error(rng, n):
 
 def params_in_bounds(name, rng):
     spec = get_spec(name)
-    return {n: rng.uniform(*spec.default_bounds[n]) for n in spec.param_names}
+    b = default_bounds(spec)
+    return {n: rng.uniform(b[n].lo, b[n].hi) for n in spec.param_names}
 
 
 def params_signed(name, rng, scale):
@@ -179,16 +189,39 @@ def assert_close(got, want, what):
 # Tests
 # ----------------------------------------------------------------------------------------------
 
+@pytest.mark.parametrize("history", DERIVATIVE_START)
 @pytest.mark.parametrize("name", list(REFS))
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_step_matches_paper_in_bounds(name, seed):
+def test_step_matches_paper_in_bounds(name, seed, history):
     rng = np.random.default_rng(100 + seed)
     prm = params_in_bounds(name, rng)
     e = random_error(rng, N_STEPS)
-    got = run_compiled(name, prm, e, H_STEP)
-    want = REFS[name](prm, e, H_STEP)
+    got = run_compiled(name, prm, e, H_STEP, history)
+    want = REFS[name](prm, e, H_STEP, history)
     assert np.std(want) > 1e-6, "degenerate test: the output does not move"
-    assert_close(got, want, f"{name} seed {seed}")
+    assert_close(got, want, f"{name} seed {seed} {history}")
+
+
+@pytest.mark.parametrize("name", ["pid", "nn_pid"])
+def test_derivative_kick_only_with_zero_history(name):
+    """A pure derivative controller (pid: d only; nn_pid: kd only with an all-pass filter) answers
+    the first error e(0) with 0 under ``first_error`` and with d e(0) / h under ``zero``."""
+    from nn_pid_controller.controllers import pid_step
+
+    spec = get_spec(name)
+    p = np.zeros(spec.n_params)
+    if name == "pid":
+        p[spec.param_names.index("d")] = 2.0
+        step = pid_step
+    else:
+        p[spec.param_names.index("kd")] = 2.0
+        p[spec.param_names.index("n")] = 1e9  # a = exp(-N h) = 0: f(k) = e(k)
+        step = networks.nn_pid_step
+    e0 = 0.1
+    v_first = step(p, spec.init_state("first_error")[0, :spec.n_state].copy(), e0, H_STEP)
+    v_zero = step(p, spec.init_state("zero")[0, :spec.n_state].copy(), e0, H_STEP)
+    assert v_first == 0.0
+    assert v_zero == pytest.approx(2.0 * e0 / H_STEP, rel=1e-9)
 
 
 @pytest.mark.parametrize("name", list(REFS))
@@ -248,7 +281,7 @@ def test_nn_pid_filter_is_exact_step_response():
     prm.update(kd=1.0, n=n)
     spec = get_spec("nn_pid")
     p = np.array([prm[x] for x in spec.param_names])
-    s = np.zeros(spec.n_state)
+    s = spec.init_state("zero")[0, :spec.n_state].copy()
     f_prev = 0.0
     for k in range(50):
         d = networks.nn_pid_step(p, s, 1.0, h)
@@ -302,8 +335,9 @@ def test_activation_guard_never_overflows():
 def test_step_never_raises_and_nan_propagates(name):
     rng = np.random.default_rng(6)
     spec = get_spec(name)
-    p = np.array([rng.uniform(*spec.default_bounds[n]) for n in spec.param_names])
-    s = np.zeros(spec.n_state)
+    b = default_bounds(spec)
+    p = np.array([rng.uniform(b[n].lo, b[n].hi) for n in spec.param_names])
+    s = spec.init_state()[0, :spec.n_state].copy()
     for e in (1e6, -1e300, 1e300):
         v = STEPS[name](p, s, e, H_STEP)
         assert isinstance(v, float)
@@ -320,11 +354,11 @@ def test_registry_dispatch_uses_the_networks():
     rng = np.random.default_rng(8)
     for name in REFS:
         spec = get_spec(name)
-        b = spec.bounds()
+        b = search_space(spec).bounds
         x = b[:, 0] + rng.random(spec.dim) * (b[:, 1] - b[:, 0])
         params = spec.pack(x)
         state = spec.init_state()
-        own = np.zeros((3, spec.n_state))
+        own = spec.init_state()[:, :spec.n_state].copy()
         v = np.empty(3)
         for _ in range(50):
             e = rng.uniform(-0.1, 0.1, 3)
@@ -338,13 +372,13 @@ def test_registry_dispatch_uses_the_networks():
 def test_parameter_tables():
     """Names lower-case and unique, bounds for exactly the parameters, counts as documented."""
     counts = {"pid": 4, "nn_pipd": 40, "nn_pid": 31, "elnn_pid": 48}
-    states = {"pid": 3, "nn_pipd": 11, "nn_pid": 10, "elnn_pid": 14}
+    states = {"pid": 3, "nn_pipd": 12, "nn_pid": 11, "elnn_pid": 15}
     for name, spec in CONTROLLERS.items():
         assert spec.n_params == counts[name] and spec.dim == 3 * counts[name]
         assert spec.n_state == states[name]
         assert len(set(spec.param_names)) == spec.n_params
         assert all(n == n.lower() for n in spec.param_names)
-        assert set(spec.default_bounds) == set(spec.param_names)
-        for n, (lo, hi) in spec.default_bounds.items():
-            assert lo < hi, f"{name}.{n}"
-    assert P_MAX == 48 and S_MAX == 14
+        assert set(default_bounds(spec)) == set(spec.param_names)
+        for n, b in default_bounds(spec).items():
+            assert b.lo < b.hi, f"{name}.{n}"
+    assert P_MAX == 48 and S_MAX == 15

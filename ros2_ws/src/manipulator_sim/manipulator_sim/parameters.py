@@ -1,0 +1,320 @@
+"""ROS parameters declared once, from a table: name, type, default, description, range, read-only.
+
+Every node of the workspace describes its parameters as a :class:`ParameterTable` of :class:`Param`
+entries (the idea of ros2_controllers' ``generate_parameter_library``, in plain Python) and builds its
+configuration from it. The table
+
+* validates the values at start (overrides from ``-p name:=value`` and ``--params-file``) and raises
+  :class:`ConfigError` naming the parameter, before anything is declared;
+* declares every parameter with a typed :class:`~rcl_interfaces.msg.ParameterDescriptor` (description,
+  ``additional_constraints``, ``floating_point_range`` / ``integer_range``, ``read_only``), so
+  ``ros2 param describe`` and ``ros2 param list`` show them;
+* guards run-time changes through the standard parameter services: a read-only parameter is refused
+  by rclpy ("Trying to set a read-only parameter"), a wrong type or a value out of range too, and a
+  value that fails the entry's own check is refused with the reason; an accepted change of a
+  ``read_only=False`` parameter is handed to the node's ``on_change`` callback, which applies it (the
+  controller's gains take effect at its next step).
+
+An integer given for a double parameter (``rate_hz:=500``) is taken as that double, at start and at
+run time, as a user expects; every other type mismatch is an error.
+
+The pure part (``Param``, ``ParameterTable.validate``) imports without rclpy; :meth:`ParameterTable.
+declare` needs an rclpy node.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Optional
+
+__all__ = ["ConfigError", "Param", "ParameterTable", "TYPES"]
+
+#: Parameter types by name (the rcl_interfaces names, lower case).
+TYPES = ("bool", "integer", "double", "string", "bool_array", "integer_array", "double_array",
+         "string_array")
+
+
+class ConfigError(ValueError):
+    """An invalid parameter value; ``param`` is its name."""
+
+    def __init__(self, param: str, message: str):
+        super().__init__(f"invalid parameter '{param}': {message}")
+        self.param = param
+        self.reason = message
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a node.
+
+    ``range`` is ``(low, high)`` inclusive for a double or integer (shown by ``ros2 param describe``
+    and enforced by rclpy); ``exclusive_low`` makes the lower end strict (``> low``, enforced here).
+    ``choices`` restricts a string (or each string of an array) to a set. ``check(value)`` may raise
+    ``ValueError`` with a message for anything else (it gets the coerced value). ``length`` fixes the
+    size of an array. ``read_only=False`` marks a parameter that may change while the node runs.
+    """
+
+    name: str
+    type: str
+    default: Any
+    description: str
+    read_only: bool = True
+    range: Optional[tuple] = None
+    exclusive_low: bool = False
+    choices: Optional[tuple] = None
+    length: Optional[int] = None
+    check: Optional[Callable[[Any], None]] = None
+    constraints: str = ""
+
+    def __post_init__(self):
+        if self.type not in TYPES:
+            raise ValueError(f"parameter '{self.name}': unknown type '{self.type}' (known: {', '.join(TYPES)})")
+        if self.default is not None:
+            self.coerce(self.default)  # the table's own default must be valid
+
+    # -- validation (no rclpy) -----------------------------------------------------------------
+    def constraints_text(self) -> str:
+        parts = []
+        if self.range is not None:
+            lo, hi = self.range
+            parts.append(f"{'>' if self.exclusive_low else '>='} {lo:g}" + (f" and <= {hi:g}" if hi is not None
+                                                                              and math.isfinite(hi) else ""))
+        if self.choices:
+            parts.append("one of: " + ", ".join(map(str, self.choices)))
+        if self.length is not None:
+            parts.append(f"exactly {self.length} values")
+        if self.constraints:
+            parts.append(self.constraints)
+        return "; ".join(parts)
+
+    def coerce(self, value):
+        """The value in this parameter's type (integers accepted for doubles), validated; raises
+        :class:`ConfigError` naming the parameter."""
+        t = self.type
+        try:
+            if t == "bool":
+                if not isinstance(value, bool):
+                    raise ConfigError(self.name, f"must be true or false, got {value!r}")
+                v = value
+            elif t == "integer":
+                v = self._integer(value)
+            elif t == "double":
+                v = self._double(value)
+            elif t == "string":
+                if not isinstance(value, str):
+                    raise ConfigError(self.name, f"must be a string, got {value!r}")
+                v = value
+            else:
+                if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+                    raise ConfigError(self.name, f"must be a list, got {value!r}")
+                items = list(value)
+                elem = t[: -len("_array")]
+                if elem == "double":
+                    v = [self._double(x, each=True) for x in items]
+                elif elem == "integer":
+                    v = [self._integer(x, each=True) for x in items]
+                elif elem == "bool":
+                    if not all(isinstance(x, bool) for x in items):
+                        raise ConfigError(self.name, f"must be a list of true/false, got {items!r}")
+                    v = items
+                else:
+                    if not all(isinstance(x, str) for x in items):
+                        raise ConfigError(self.name, f"must be a list of strings, got {items!r}")
+                    v = items
+                if self.length is not None and len(v) != self.length:
+                    raise ConfigError(self.name, f"must have {self.length} values, got {len(v)}")
+            if self.choices is not None:
+                for x in (v if isinstance(v, list) else [v]):
+                    if x not in self.choices:
+                        raise ConfigError(self.name, f"must be one of {', '.join(map(str, self.choices))}; "
+                                                     f"got {x!r}")
+            if self.check is not None:
+                self.check(v)
+        except ConfigError:
+            raise
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(self.name, str(exc)) from None
+        return v
+
+    def _double(self, x, each=False):
+        if isinstance(x, bool) or not isinstance(x, (int, float)):
+            raise ConfigError(self.name, f"must be {'numbers' if each else 'a number'}, got {x!r}")
+        v = float(x)
+        if not math.isfinite(v):
+            raise ConfigError(self.name, f"must be finite, got {v}")
+        self._in_range(v)
+        return v
+
+    def _integer(self, x, each=False):
+        if isinstance(x, bool) or not isinstance(x, int):
+            if isinstance(x, float) and x.is_integer():
+                x = int(x)
+            else:
+                raise ConfigError(self.name, f"must be {'integers' if each else 'an integer'}, got {x!r}")
+        self._in_range(x)
+        return int(x)
+
+    def _in_range(self, v):
+        if self.range is None:
+            return
+        lo, hi = self.range
+        if lo is not None and (v <= lo if self.exclusive_low else v < lo):
+            raise ConfigError(self.name, f"must be {'>' if self.exclusive_low else '>='} {lo:g}, got {v!r}")
+        if hi is not None and v > hi:
+            raise ConfigError(self.name, f"must be <= {hi:g}, got {v!r}")
+
+    # -- rclpy ---------------------------------------------------------------------------------
+    def descriptor(self):
+        from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
+        d = ParameterDescriptor(name=self.name, description=self.description, read_only=self.read_only,
+                                additional_constraints=self.constraints_text())
+        d.type = _ros_type(self.type)
+        if self.range is not None:
+            lo, hi = self.range
+            if self.type == "double":
+                d.floating_point_range = [FloatingPointRange(
+                    from_value=float(lo if lo is not None else -math.inf),
+                    to_value=float(hi if hi is not None else math.inf), step=0.0)]
+            elif self.type == "integer":
+                d.integer_range = [IntegerRange(from_value=int(lo if lo is not None else -2 ** 63),
+                                                to_value=int(hi if hi is not None else 2 ** 63 - 1), step=1)]
+        return d
+
+
+def _ros_type(name: str) -> int:
+    from rcl_interfaces.msg import ParameterType
+
+    return getattr(ParameterType, f"PARAMETER_{name.upper()}")
+
+
+#: Parameters rclpy itself declares or reads; never reported as unknown.
+_ROS_OWN = frozenset({"use_sim_time", "start_type_description_service"})
+
+
+class ParameterTable:
+    """The parameters of one node, in declaration order (see the module docstring)."""
+
+    def __init__(self, params: Iterable[Param]):
+        self.params = {}
+        for p in params:
+            if p.name in self.params:
+                raise ValueError(f"parameter '{p.name}' is in the table twice")
+            self.params[p.name] = p
+
+    def __iter__(self):
+        return iter(self.params.values())
+
+    def __contains__(self, name):
+        return name in self.params
+
+    def __getitem__(self, name) -> Param:
+        return self.params[name]
+
+    def names(self) -> list:
+        return list(self.params)
+
+    def defaults(self) -> dict:
+        return {p.name: p.default for p in self}
+
+    def validate(self, values: dict | None = None) -> dict:
+        """All values (defaults where ``values`` has none), coerced and checked; raises
+        :class:`ConfigError` for the first invalid one and ``ConfigError`` for an unknown name."""
+        values = dict(values or {})
+        unknown = sorted(set(values) - set(self.params))
+        if unknown:
+            raise ConfigError(unknown[0], f"unknown parameter (known: {', '.join(self.params)})")
+        out = {}
+        for p in self:
+            v = values.get(p.name, p.default)
+            out[p.name] = None if v is None else p.coerce(v)
+        return out
+
+    def markdown(self) -> str:
+        """The table as Markdown rows (name, type, default, read-only, description): for the docs."""
+        rows = ["| parameter | type | default | changeable at run time | description |",
+                "|---|---|---|---|---|"]
+        for p in self:
+            c = p.constraints_text()
+            rows.append(f"| `{p.name}` | {p.type} | `{p.default!r}` | {'no' if p.read_only else 'yes'} | "
+                        f"{p.description}{f' ({c})' if c else ''} |")
+        return "\n".join(rows)
+
+    # -- rclpy ---------------------------------------------------------------------------------
+    def declare(self, node, on_change: Optional[Callable[[dict], Optional[str]]] = None,
+                unknown: str = "warn", extra_check: Optional[Callable[[dict], None]] = None) -> dict:
+        """Validate the node's overrides, declare every parameter, install the set-parameter guards.
+
+        ``on_change(changes)`` gets ``{name: value}`` of accepted run-time changes of non-read-only
+        parameters (already validated) *before* they are stored; it may return a reason string to
+        refuse them (the change is then not made). ``extra_check(values)`` validates the whole set
+        of start values (cross-parameter rules) and raises :class:`ConfigError`. ``unknown``: what to
+        do with an override that no entry declares: ``"warn"`` (log it) or ``"error"``.
+        Returns the start values ``{name: value}``.
+        """
+        from rclpy.parameter import Parameter
+
+        overrides = getattr(node, "_parameter_overrides", {}) or {}
+        values = {}
+        for p in self:
+            if p.name in overrides:
+                ov = overrides[p.name]
+                values[p.name] = p.coerce(ov.value)
+            else:
+                values[p.name] = p.default
+        if extra_check is not None:
+            extra_check(values)
+        strays = sorted(n for n in overrides if n not in self.params and n not in _ROS_OWN
+                        and not n.startswith("qos_overrides."))
+        if strays:
+            msg = f"unknown parameter(s) {', '.join(strays)} (known: {', '.join(self.params)})"
+            if unknown == "error":
+                raise ConfigError(strays[0], "unknown parameter for this node" +
+                                  (f" (known: {', '.join(self.params)})" if len(self.params) < 40 else ""))
+            node.get_logger().warning(f"ignoring {msg}")
+        for p in self:
+            v = values[p.name]
+            if v is None or (isinstance(v, list) and not v and p.type.endswith("_array")):
+                # an empty array has no type of its own in rclpy: declare statically typed, not set
+                node.declare_parameter(p.name, getattr(Parameter.Type, p.type.upper()), p.descriptor(),
+                                       ignore_override=True)
+                values[p.name] = [] if p.type.endswith("_array") else None
+            else:
+                node.declare_parameter(p.name, v, p.descriptor(), ignore_override=True)
+        table = self
+
+        def pre_set(params):
+            # an integer for a double parameter is that double (as at start)
+            out = []
+            for prm in params:
+                spec = table.params.get(prm.name)
+                if spec is not None and spec.type == "double" and prm.type_ == Parameter.Type.INTEGER:
+                    prm = Parameter(prm.name, Parameter.Type.DOUBLE, float(prm.value))
+                elif spec is not None and spec.type == "double_array" and prm.type_ == Parameter.Type.INTEGER_ARRAY:
+                    prm = Parameter(prm.name, Parameter.Type.DOUBLE_ARRAY, [float(x) for x in prm.value])
+                out.append(prm)
+            return out
+
+        def on_set(params):
+            from rcl_interfaces.msg import SetParametersResult
+
+            changes = {}
+            for prm in params:
+                spec = table.params.get(prm.name)
+                if spec is None:
+                    continue  # rclpy's own (use_sim_time) or refused by rclpy already
+                if spec.read_only:
+                    continue  # refused by rclpy before this callback
+                try:
+                    changes[prm.name] = spec.coerce(prm.value)
+                except ConfigError as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+            if changes and on_change is not None:
+                why = on_change(changes)
+                if why:
+                    return SetParametersResult(successful=False, reason=why)
+            return SetParametersResult(successful=True)
+
+        node.add_pre_set_parameters_callback(pre_set)
+        node.add_on_set_parameters_callback(on_set)
+        return values

@@ -1,0 +1,357 @@
+"""The search bounds of every controller: the one place where they are defined.
+
+Each per-joint parameter of a controller has a :class:`Bound`: its lower and upper value, whether each
+end is *structural* (a sign or stability requirement, argued in ``docs/controllers.md``) or *arbitrary*
+(a scale this project chose), and the scale the optimizer searches it on (``linear``, or ``log`` for
+a gain that spans decades; a log-scaled bound needs ``lo > 0``). The same bound applies to the three
+joints; a bounds file (:func:`load_bounds`) overrides single parameters.
+
+:func:`search_space` turns a controller's bounds (with overrides) into a :class:`SearchSpace`: the
+``(dim, 2)`` box the optimizer searches, the maps between search coordinates and controller
+parameters (identity for linear entries, ``log10`` for log entries), the ``(dim, 2)`` mask of
+arbitrary ends, and :meth:`SearchSpace.bound_hits`, which counts the parameters of a tuned vector that
+sit within a fraction (0.1 %) of the range from an arbitrary end.
+
+Bounds file (YAML)::
+
+    controller: nn_pipd          # optional; must match the tuned controller when given
+    kd: [0.0, 2.0]               # one parameter, all joints
+    joint2.kp1: [0.0, 5.0]       # one joint
+    # or all of these under a top-level 'bounds:' key
+
+An override keeps the kinds (structural / arbitrary) and the scale of the default entry.
+
+Why these values
+----------------
+
+PID baseline: the loop is e'' = -V, so V = p e + d e' gives e'' + d e' + p e = 0 with natural frequency
+sqrt(p) and damping d / (2 sqrt(p)). p in [0, 2500] covers bandwidths up to 50 rad/s, far below the
+1 kHz sampling (6283 rad/s), and d in [0, 200] includes critical damping (d = 2 sqrt(p) <= 100) and
+over-damping; i in [0, 5000] admits integral action up to the order of p * sqrt(p) / 10.
+
+NN-PIPD: Near e = 0 H has slope 1 and saturates at +/-2, so the gain that gives V its size
+(10^2..10^3 rad/s^2 per rad) must sit after H: vv feed-forward in [0, 10] times w in [0, 10]. The
+inputs' K's are in [0, 10] (kp1, kp2: even the largest reaches H's knee, |x| ~ 2, only at
+|e| ~ 0.2 rad, the training errors' size), ki in [0, 20] and kd in [0, 1] (kd e' reaches the knee at
+|e'| ~ 2 rad/s). The linearized controller of a uniform sample of the box is a PID with median gains
+Kp ~ 1.2e3, Ki ~ 1.1e3, Kd ~ 58 (damping ratio ~ 0.85 on e'' = -V). The incremental output
+(98) is an integrator: without output feedback (and recurrence) the D, P and I nodes act as
+proportional, integral and double-integral terms of V, and the loop e'' = -V is
+s^4 + c2 s^2 + c1 s + c0: no s^3 term, unstable for any gains. The output feedback vv14..vv44 removes it: with
+beta = sum_j w_j vv_j4, T(k) = (1 + beta) T(k-1) + (feed-forward), so beta = -1 gives a positional
+PID and -2 < beta < 0 a stable leaky integrator. Hence vv14..vv44 in [-0.05, 0] and w in [0, 10] give
+beta in [-2, 0]; with the layer-2 self-recurrence vv13..vv43 in [0, 0.5] the output loop
+(z^2 - (1 + s + beta) z + s for equal s) stays stable for every beta in (-2(1+s), 0). Layer-1 self-
+recurrence v13..v24 in [0, 0.5] (a low-pass with DC gain <= 2), and the layer-2 -> layer-1 feedback
+v31..v42 in [-0.03, 0.03] keeps that loop's gain |vv d| <= 0.3. Feed-forward weights, K's and w are
+non-negative: H is odd, so flipping the signs of a hidden node's incoming and outgoing weights gives
+the same controller; fixing the signs removes these duplicate optima and keeps every linearized path
+gain positive, which negative feedback on e'' = -V needs.
+
+NN+PID: With all network weights zero this is the PID V = kp e + ki I + kd D, whose loop is
+s^3 + kd s^2 + kp s + ki (plus the filter lag): stable iff kp kd > ki. kp in [0, 2500] (bandwidth up
+to 50 rad/s, far below 1 kHz sampling), kd in [0, 100] (critical damping at kd = 2 sqrt(kp) <= 100;
+the derivative kick kd e(0) <= 15 rad/s of joint speed at the training errors of 0.15 rad), ki in
+[0, 5000] (as the baseline PID) and n in [10, 1000] rad/s (the filter must be faster than the loop;
+n h <= 1). The network terms are bounded, |O3_i| <= sum_j |w_ij|, so they cannot destabilize a
+stable PID: they act as bounded offsets of the error, its integral and its filtered derivative
+(their accumulators N only integrate, so after a transient the offsets are nearly constant and the
+integral action absorbs them). The w range sets how large the offsets can be, and the tracking of
+random points degrades in proportion (median max|e| after 2 s over random samples: 0.0035 rad with
+w = 0, 0.029 for |w| <= 0.005, 0.052 for 0.01, 0.12 for 0.025, 0.25 for 0.05); w in [-0.01, 0.01]
+caps each offset at 0.03 (rad, rad s, rad/s). v and vv in [-1, 1]. Signs are free: a bounded additive
+term is harmless whatever its sign.
+
+ELNN-PID: H has slope 1/2 at 0 and saturates at +/-1, so again the gain sits after H:
+vv in [0, 10], w in [0, 10]; kp in [0, 20], ki in [0, 100], kd in [0, 2], v in [0, 1]. A typical point
+(uniform sample) has linearized median gains Kp ~ 4.2e2, Ki ~ 2.1e3, Kd ~ 44 (Kp Kd >> Ki); ki up
+to 100 admits a triple closed-loop pole at -15 rad/s (the example file). The largest kp puts kp e at
+H's knee (|x| ~ 2) for |e| ~ 0.1 rad, the largest kd for |e'| ~ 1 rad/s. The context loops are
+C1(k) = H(N1(k-1)) + (vc + diag p) C1(k-1) and C2(k) = vv O1(k-1) + (vvc + diag pp) C2(k-1); with
+p, pp in [0, 0.9] and vc, vvc in [-0.03, 0.03] every Gershgorin disc lies inside radius 0.99, so both
+are stable over the whole box (an unstable context grows exponentially whatever the error does).
+Feed-forward signs are fixed as for NN-PIPD (the same odd-H symmetry argument).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from manipulator_sim.topics import JOINT_NAMES
+from manipulator_sim.yaml_io import read_yaml
+
+from . import networks
+from .controllers import ControllerSpec, PID_PARAMS, get_spec
+
+STRUCTURAL = "structural"
+ARBITRARY = "arbitrary"
+KINDS = (STRUCTURAL, ARBITRARY)
+SCALES = ("linear", "log")
+
+#: A parameter within this fraction of its range from a bound counts as "at the bound".
+HIT_TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class Bound:
+    """``[lo, hi]`` of one per-joint parameter, the kind of each end, the search scale."""
+
+    lo: float
+    hi: float
+    lo_kind: str = ARBITRARY
+    hi_kind: str = ARBITRARY
+    scale: str = "linear"
+
+    def __post_init__(self):
+        if not (math.isfinite(self.lo) and math.isfinite(self.hi)) or self.lo > self.hi:
+            raise ValueError(f"a bound needs finite lo <= hi, got [{self.lo}, {self.hi}]")
+        if self.lo_kind not in KINDS or self.hi_kind not in KINDS:
+            raise ValueError(f"bound kinds must be {KINDS}, got {self.lo_kind!r}, {self.hi_kind!r}")
+        if self.scale not in SCALES:
+            raise ValueError(f"bound scale must be one of {SCALES}, got {self.scale!r}")
+        if self.scale == "log" and self.lo <= 0:
+            raise ValueError(f"a log-scaled bound needs lo > 0, got {self.lo}")
+
+    def with_range(self, lo: float, hi: float) -> "Bound":
+        return Bound(float(lo), float(hi), self.lo_kind, self.hi_kind, self.scale)
+
+
+def _b(lo, hi, lo_kind=ARBITRARY, hi_kind=ARBITRARY, scale="linear"):
+    return Bound(float(lo), float(hi), lo_kind, hi_kind, scale)
+
+
+S, A = STRUCTURAL, ARBITRARY
+
+# ----------------------------------------------------------------------------------------------
+# The bounds. The reasons are in docs/controllers.md ("Search bounds"); in short: on the feedback-
+# linearized loop e'' = -V every path from the error to V must have a non-negative gain (negative
+# feedback), and the activations are odd, so fixing the sign of a hidden node's weights removes
+# duplicate optima: a lower bound of 0 on such a weight is structural. Recurrent weights whose range
+# keeps a loop stable are structural where the stability argument needs exactly that end. Every
+# other end is a scale we chose (arbitrary).
+# ----------------------------------------------------------------------------------------------
+PID_BOUNDS = {
+    "p": _b(0.0, 2500.0, S, A),
+    "i": _b(0.0, 5000.0, S, A),
+    "d": _b(0.0, 200.0, S, A),
+    "i_clamp": _b(0.0, 100.0, S, A),
+}
+
+NN_PIPD_BOUNDS = {
+    "kp1": _b(0.0, 10.0, S, A), "ki": _b(0.0, 20.0, S, A), "kp2": _b(0.0, 10.0, S, A),
+    "kd": _b(0.0, 1.0, S, A),
+    **{n: _b(0.0, 1.0, S, A) for n in networks.PIPD_V_FF},
+    **{n: _b(0.0, 0.5, A, A) for n in networks.PIPD_V_SELF},
+    **{n: _b(-0.03, 0.03, A, A) for n in networks.PIPD_V_FROM2},
+    **{n: _b(0.0, 10.0, S, A) for n in networks.PIPD_VV_FF},
+    **{n: _b(0.0, 0.5, A, A) for n in networks.PIPD_VV_SELF},
+    **{n: _b(-0.05, 0.0, A, S) for n in networks.PIPD_VV_T},
+    **{n: _b(0.0, 10.0, S, A) for n in ("w1", "w2", "w3", "w4")},
+}
+
+NN_PID_BOUNDS = {
+    "kp": _b(0.0, 2500.0, S, A), "ki": _b(0.0, 5000.0, S, A), "kd": _b(0.0, 100.0, S, A),
+    "n": _b(10.0, 1000.0, A, A),
+    **{n: _b(-1.0, 1.0, A, A) for n in networks.names("v", 3, 3)},
+    **{n: _b(-1.0, 1.0, A, A) for n in networks.names("vv", 3, 3)},
+    **{n: _b(-0.01, 0.01, A, A) for n in networks.names("w", 3, 3)},
+}
+
+ELNN_PID_BOUNDS = {
+    "kp": _b(0.0, 20.0, S, A), "ki": _b(0.0, 100.0, S, A), "kd": _b(0.0, 2.0, S, A),
+    **{n: _b(0.0, 1.0, S, A) for n in networks.names("v", 3, 3)},
+    **{n: _b(-0.03, 0.03, A, A) for n in networks.names("vc", 3, 3)},
+    **{n: _b(0.0, 0.9, A, S) for n in ("p1", "p2", "p3")},
+    **{n: _b(0.0, 10.0, S, A) for n in networks.names("vv", 3, 3)},
+    **{n: _b(-0.03, 0.03, A, A) for n in networks.names("vvc", 3, 3)},
+    **{n: _b(0.0, 0.9, A, S) for n in ("pp1", "pp2", "pp3")},
+    **{n: _b(0.0, 10.0, S, A) for n in ("w1", "w2", "w3")},
+}
+
+DEFAULT_BOUNDS = {"pid": PID_BOUNDS, "nn_pipd": NN_PIPD_BOUNDS, "nn_pid": NN_PID_BOUNDS,
+                  "elnn_pid": ELNN_PID_BOUNDS}
+
+for _name, _table in DEFAULT_BOUNDS.items():  # every parameter has exactly one bound
+    _params = get_spec(_name).param_names
+    assert set(_table) == set(_params) and len(_table) == len(_params), _name
+
+
+def default_bounds(controller) -> dict:
+    """``{parameter name: Bound}`` (per joint) of a controller."""
+    spec = controller if isinstance(controller, ControllerSpec) else get_spec(controller)
+    return dict(DEFAULT_BOUNDS[spec.name])
+
+
+# ----------------------------------------------------------------------------------------------
+# The search space
+# ----------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SearchSpace:
+    """The box an optimizer searches for one controller (all three joints, joint-major)."""
+
+    controller: str
+    names: tuple          # full names, joint1.kp1 ...
+    lower: np.ndarray     # (dim,) in parameter units
+    upper: np.ndarray     # (dim,)
+    arbitrary: np.ndarray  # (dim, 2) bool: is the lower / upper end arbitrary
+    log: np.ndarray       # (dim,) bool: searched on a log10 scale
+
+    @property
+    def dim(self) -> int:
+        return len(self.names)
+
+    @property
+    def bounds(self) -> np.ndarray:
+        """(dim, 2) box in parameter units."""
+        return np.stack([self.lower, self.upper], axis=1)
+
+    @property
+    def search_bounds(self) -> np.ndarray:
+        """(dim, 2) box in search coordinates (log10 of the parameter for log entries)."""
+        lo, hi = self.lower.copy(), self.upper.copy()
+        lo[self.log], hi[self.log] = np.log10(lo[self.log]), np.log10(hi[self.log])
+        return np.stack([lo, hi], axis=1)
+
+    def to_params(self, U) -> np.ndarray:
+        """Search coordinates -> controller parameters (rows of ``U``)."""
+        X = np.array(U, dtype=np.float64, copy=True)
+        if self.log.any():
+            X[..., self.log] = 10.0 ** X[..., self.log]
+            X = np.clip(X, self.lower, self.upper)  # 10**log10(x) can miss x by an ulp
+        return X
+
+    def to_search(self, X) -> np.ndarray:
+        U = np.array(X, dtype=np.float64, copy=True)
+        if self.log.any():
+            U[..., self.log] = np.log10(U[..., self.log])
+        return U
+
+    def bound_hits(self, x, tolerance: float = HIT_TOLERANCE) -> dict:
+        """Which parameters of ``x`` sit within ``tolerance`` of the range (in search coordinates)
+        from a bound: ``{"arbitrary": [names], "structural": [names], "n_arbitrary", "n_structural",
+        "share_arbitrary"}``. A parameter at an end counts under that end's kind."""
+        u = self.to_search(np.asarray(x, dtype=np.float64).reshape(-1))
+        sb = self.search_bounds
+        width = sb[:, 1] - sb[:, 0]
+        tol = tolerance * np.where(width > 0, width, 1.0)
+        at_lo = u <= sb[:, 0] + tol
+        at_hi = u >= sb[:, 1] - tol
+        arb = (at_lo & self.arbitrary[:, 0]) | (at_hi & self.arbitrary[:, 1])
+        struct = ((at_lo & ~self.arbitrary[:, 0]) | (at_hi & ~self.arbitrary[:, 1])) & ~arb
+        names = list(self.names)
+        return {"arbitrary": [names[i] for i in np.flatnonzero(arb)],
+                "structural": [names[i] for i in np.flatnonzero(struct)],
+                "n_arbitrary": int(arb.sum()), "n_structural": int(struct.sum()),
+                "share_arbitrary": float(arb.sum()) / self.dim}
+
+    def describe(self) -> dict:
+        """A plain description (for config files, checkpoints and results)."""
+        return {"controller": self.controller,
+                "bounds": {n: [float(lo), float(hi)] for n, lo, hi in zip(self.names, self.lower, self.upper)},
+                "arbitrary": {n: [bool(a), bool(b)] for n, (a, b) in zip(self.names, self.arbitrary)},
+                "log": [n for n, g in zip(self.names, self.log) if g]}
+
+    def digest(self) -> str:
+        """A hash of :meth:`describe` (changes whenever the box, its kinds or its scale do)."""
+        return hashlib.sha256(json.dumps(self.describe(), sort_keys=True).encode()).hexdigest()
+
+
+def search_space(controller, overrides: dict | None = None) -> SearchSpace:
+    """The search space of ``controller`` with ``overrides`` (``{name or jointN.name: (lo, hi)}``)."""
+    spec = controller if isinstance(controller, ControllerSpec) else get_spec(controller)
+    per = default_bounds(spec)
+    full = [(j, n) for j in JOINT_NAMES for n in spec.param_names]
+    entries = {f"{j}.{n}": per[n] for j, n in full}
+    for key, val in (overrides or {}).items():
+        lo, hi = _pair(val, key)
+        if key in per:
+            targets = [f"{j}.{key}" for j in JOINT_NAMES]
+        elif key in entries:
+            targets = [key]
+        else:
+            raise ValueError(f"bounds for controller '{spec.name}': unknown parameter '{key}' "
+                             f"(known: {', '.join(spec.param_names)}, or jointN.<name>)")
+        for t in targets:
+            try:
+                entries[t] = entries[t].with_range(lo, hi)
+            except ValueError as exc:
+                raise ValueError(f"bounds of '{key}': {exc}") from None
+    names = tuple(entries)
+    bs = [entries[n] for n in names]
+    return SearchSpace(
+        controller=spec.name, names=names,
+        lower=np.array([b.lo for b in bs]), upper=np.array([b.hi for b in bs]),
+        arbitrary=np.array([[b.lo_kind == ARBITRARY, b.hi_kind == ARBITRARY] for b in bs], dtype=bool),
+        log=np.array([b.scale == "log" for b in bs], dtype=bool))
+
+
+def _pair(val, key):
+    if isinstance(val, (str, bytes)) or not hasattr(val, "__len__") or len(val) != 2:
+        raise ValueError(f"bounds of '{key}' must be [lower, upper], got {val!r}")
+    out = []
+    for v, which in zip(val, ("lower", "upper")):
+        if isinstance(v, bool):
+            raise ValueError(f"{which} bound of '{key}' must be a number, got {v!r}")
+        try:
+            f = float(v)
+        except (TypeError, ValueError):
+            raise ValueError(f"{which} bound of '{key}' must be a number, got {v!r}") from None
+        if not math.isfinite(f):
+            raise ValueError(f"{which} bound of '{key}' must be finite, got {v!r}")
+        out.append(f)
+    if out[0] > out[1]:
+        raise ValueError(f"bounds of '{key}' must have lower <= upper, got {list(val)!r}")
+    return out[0], out[1]
+
+
+def load_bounds(path, controller=None) -> dict:
+    """Overrides ``{name: (lower, upper)}`` from a bounds file (see the module docstring). A
+    ``controller:`` field in the file, or the ``controller`` argument (a name or a spec), validates the
+    names; both given must agree. Every problem raises ``ValueError`` naming the file and the field."""
+    if isinstance(controller, ControllerSpec):
+        controller = controller.name
+    src = f"bounds file '{path}'"
+    data = read_yaml(path, src)
+    if not isinstance(data, dict):
+        raise ValueError(f"{src}: expected a mapping of parameter name -> [lower, upper], got "
+                         f"{type(data).__name__ if data is not None else 'an empty file'}")
+    file_ctrl = data.get("controller")
+    if controller is not None and file_ctrl is not None and file_ctrl != controller:
+        raise ValueError(f"{src}: field 'controller' is '{file_ctrl}' but bounds for '{controller}' were asked for")
+    name = controller if controller is not None else file_ctrl
+    if "bounds" in data:
+        extra = sorted(str(k) for k in set(data) - {"controller", "bounds"})
+        if extra:
+            raise ValueError(f"{src}: unknown field(s) {extra} (allowed: controller, bounds)")
+        raw = data["bounds"]
+        if not isinstance(raw, dict):
+            raise ValueError(f"{src}: 'bounds' must be a mapping of parameter name -> [lower, upper]")
+    else:
+        raw = {k: v for k, v in data.items() if k != "controller"}
+    out = {}
+    for key, val in raw.items():
+        try:
+            out[str(key)] = _pair(val, str(key))
+        except ValueError as exc:
+            raise ValueError(f"{src}: {exc}") from None
+    if name is not None:
+        try:
+            search_space(name, out)
+        except ValueError as exc:
+            raise ValueError(f"{src}: {exc}") from None
+    return out
+
+
+def controller_search_space(controller, bounds_file: str = "") -> SearchSpace:
+    """The search space of a controller with the overrides of ``bounds_file`` ('' = none)."""
+    spec = controller if isinstance(controller, ControllerSpec) else get_spec(controller)
+    return search_space(spec, load_bounds(bounds_file, spec) if bounds_file else None)
+
+
+__all__ = ["Bound", "SearchSpace", "search_space", "controller_search_space", "load_bounds",
+           "default_bounds", "DEFAULT_BOUNDS", "STRUCTURAL", "ARBITRARY", "HIT_TOLERANCE", "PID_PARAMS"]
