@@ -28,9 +28,19 @@ class Interrupted(EvaluationError):
     """The process is shutting down (SIGINT/SIGTERM) while a batch is in flight."""
 
 
+class ObjectiveMismatch(EvaluationError):
+    """A server evaluated another objective than the one asked for (its digest differs)."""
+
+
 class BatchClient:
-    def __init__(self, node, call_timeout: float = 60.0, dead_ttl: float = 60.0):
+    """``objective``: the request fields that define the objective (``scenarios_yaml``,
+    ``arm_nominal``, ``rho``, ``derivative_start``) and the ``digest`` every reply must carry
+    (:meth:`cooa_tuner.engine.EpisodeEngine.digest` of the same definition); None = the servers'
+    own parameters, no check."""
+
+    def __init__(self, node, call_timeout: float = 60.0, dead_ttl: float = 60.0, objective: dict | None = None):
         self.node = node
+        self.objective = dict(objective or {})
         self.call_timeout = float(call_timeout)
         self.dead_ttl = float(dead_ttl)
         self._dead = {}
@@ -123,6 +133,11 @@ class BatchClient:
                 req.num_candidates = int(idx.size)
                 req.parameters = X[idx].reshape(-1).tolist()
                 req.scenarios = list(scenarios)
+                ob = self.objective
+                req.scenarios_yaml = ob.get("scenarios_yaml", "")
+                req.arm_nominal = [float(v) for v in ob.get("arm_nominal", ())]
+                req.rho = float(ob.get("rho", float("nan")))
+                req.derivative_start = ob.get("derivative_start", "")
                 fut = self._client(srv).call_async(req)
                 fut.add_done_callback(_done)
                 futures.append((srv, idx, fut))
@@ -145,6 +160,12 @@ class BatchClient:
                     continue
                 if not resp.success:
                     raise EvaluationError(f"{srv}: {resp.message}")
+                want = self.objective.get("digest")
+                if want and resp.objective_digest != want:
+                    raise ObjectiveMismatch(
+                        f"{srv} evaluated another objective (digest {resp.objective_digest[:12] or 'none'}, "
+                        f"asked {want[:12]}): an older server version, or one that ignores the request's "
+                        f"objective fields; stop it or use another ROS_DOMAIN_ID")
                 costs[idx] = np.asarray(resp.costs, dtype=np.float64)
                 for r, i in enumerate(idx):
                     episodes[i] = resp.episodes[r * m:(r + 1) * m]

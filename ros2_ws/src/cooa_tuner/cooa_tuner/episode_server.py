@@ -1,32 +1,66 @@
 """``ros2 run cooa_tuner episode_server``: evaluates batches of candidates through a ROS service.
 
-Service ``~/evaluate_batch`` (type ``manipulator_interfaces/srv/EvaluateBatch``; with the default
-node name ``episode_server_<pid>`` the full name is ``/episode_server_<pid>/evaluate_batch``, so several
-servers can run at once and the tuner finds them all by type). A request names a controller, gives a
-flattened N x dim parameter matrix and scenario names; the reply holds per-candidate training costs and
-per-episode metrics. Bad requests (unknown controller or scenario, wrong length, non-finite values)
-get ``success: false`` and a message; the server never crashes on them.
+Service ``~/evaluate_batch`` (``manipulator_interfaces/srv/EvaluateBatch``; with the default node name
+``episode_server_<pid>`` the full name is ``/episode_server_<pid>/evaluate_batch``, so several servers
+can run at once and the tuner finds them all by type). A request names a controller, gives a flattened
+N x dim parameter matrix and scenario names, and defines the objective: the scenarios' full
+definitions (``scenarios_yaml``), the controller's nominal arm, rho and the derivative-start
+convention -- so a server on another host evaluates exactly what the tuner asks (empty fields: the
+server's own parameters). The reply holds per-candidate training costs, per-episode metrics and the
+``objective_digest`` of what was evaluated (:func:`cooa_tuner.objective.objective_digest`).
 
-Parameters: ``arm_params_file`` (the controller's nominal model, '' = defaults), ``scenarios_file``
-('' = built-in), ``rho`` (1e-8), ``threads`` (0 = numba's default).
+Bad requests (unknown controller or scenario, wrong lengths, non-finite values, malformed scenario
+YAML, a bad arm) get ``success: false`` and a message naming the field; the server never crashes on
+them. Parameters: :data:`SERVER_PARAMETERS`.
 """
 from __future__ import annotations
 
+import math
 import os
 import sys
 import threading
+from collections import OrderedDict
 
 import numpy as np
 
-from manipulator_sim.dynamics import ArmParams
+from manipulator_sim.dynamics import ARM_VECTOR_SIZE, ArmParams
+from manipulator_sim.parameters import ConfigError, Param, ParameterTable
+from manipulator_sim.scenarios import get_scenarios, load_scenarios
+from nn_pid_controller.controllers import DEFAULT_DERIVATIVE_START, DERIVATIVE_START, get_spec
 
 from .engine import EpisodeEngine
-from .objective import RHO
 from .metrics import time_response
+from .objective import RHO
 
 #: Episodes per request up to which the reply also carries rise/overshoot/settling times
 #: (they need the full trajectory, so large tuning batches skip them and report NaN).
 TIME_RESPONSE_MAX_EPISODES = 16
+#: The largest request (candidates x scenarios) a server accepts.
+MAX_EPISODES = 100_000
+#: Engines (compiled set-ups of controller x objective) kept per server.
+ENGINE_CACHE = 16
+
+
+def _arm_ok(path: str) -> None:
+    if path:
+        ArmParams.from_yaml(path)
+
+
+def _scenarios_ok(path: str) -> None:
+    if path:
+        load_scenarios(path)
+
+
+SERVER_PARAMETERS = ParameterTable([
+    Param("arm_params_file", "string", "", "the controller's nominal model when a request gives none "
+          "('' = the defaults)", check=_arm_ok),
+    Param("scenarios_file", "string", "", "scenario definitions when a request gives none ('' = the "
+          "built-in scenarios.yaml)", check=_scenarios_ok),
+    Param("rho", "double", RHO, "weight of the sign changes (eq. 133) when a request gives NaN",
+          range=(0.0, math.inf)),
+    Param("threads", "integer", 0, "numba threads for the batch kernel (0 = numba's default)",
+          range=(0, 1024)),
+])
 
 
 class BatchEvaluator:
@@ -35,31 +69,73 @@ class BatchEvaluator:
     def __init__(self, arm_nominal: ArmParams | None = None, scenarios_file=None, rho=RHO, threads=None):
         self.arm_nominal = arm_nominal or ArmParams()
         self.scenarios_file = scenarios_file or None
-        self.rho = rho
+        self.rho = float(rho)
         self.threads = threads or None
-        self._engines = {}
+        self._engines = OrderedDict()
         self._lock = threading.Lock()
 
-    def engine(self, controller, scenarios) -> EpisodeEngine:
-        key = (controller, tuple(scenarios))
+    def engine(self, controller, scenarios, scenarios_yaml: str = "", arm_nominal=(), rho=math.nan,
+               derivative_start: str = "") -> EpisodeEngine:
+        """The engine for one objective (cached); ``ValueError`` naming the field on bad input."""
+        try:
+            get_spec(controller)
+        except ValueError as exc:
+            raise ValueError(f"controller: {exc}") from None
+        names = [str(s) for s in scenarios]
+        if not names:
+            raise ValueError("scenarios: no scenario names given")
+        arm = tuple(float(v) for v in arm_nominal)
+        if arm and len(arm) != ARM_VECTOR_SIZE:
+            raise ValueError(f"arm_nominal: needs {ARM_VECTOR_SIZE} values [m1, m2, m3, l1, l2, l3, g] or none, "
+                             f"got {len(arm)}")
+        rho = float(rho)
+        if not math.isnan(rho) and not (math.isfinite(rho) and rho >= 0):
+            raise ValueError(f"rho: must be a finite number >= 0 (or NaN for the server's), got {rho}")
+        ds = derivative_start or DEFAULT_DERIVATIVE_START
+        if ds not in DERIVATIVE_START:
+            raise ValueError(f"derivative_start: must be one of {', '.join(DERIVATIVE_START)} or empty, got {ds!r}")
+        key = (controller, tuple(names), scenarios_yaml, arm, None if math.isnan(rho) else rho, ds)
         with self._lock:
-            if key not in self._engines:
-                self._engines[key] = EpisodeEngine(controller, list(scenarios), self.arm_nominal, self.rho,
-                                                   self.scenarios_file, self.threads)
-            return self._engines[key]
+            if key in self._engines:
+                self._engines.move_to_end(key)
+                return self._engines[key]
+        if scenarios_yaml:
+            table = load_scenarios(text=scenarios_yaml)
+            unknown = [n for n in names if n not in table]
+            if unknown:
+                raise ValueError(f"scenarios: {unknown} not defined in scenarios_yaml (defined: {', '.join(table)})")
+            scs = [table[n] for n in names]
+        else:
+            scs = get_scenarios(names, self.scenarios_file)
+        if arm:
+            try:
+                arm_params = ArmParams(masses=arm[0:3], lengths=arm[3:6], gravity=arm[6])
+            except ValueError as exc:
+                raise ValueError(f"arm_nominal: {exc}") from None
+        else:
+            arm_params = self.arm_nominal
+        eng = EpisodeEngine(controller, scs, arm_params, self.rho if math.isnan(rho) else rho,
+                            threads=self.threads, derivative_start=ds)
+        with self._lock:
+            self._engines[key] = eng
+            while len(self._engines) > ENGINE_CACHE:
+                self._engines.popitem(last=False)
+        return eng
 
-    def evaluate(self, controller: str, num_candidates: int, parameters, scenarios):
+    def evaluate(self, controller: str, num_candidates: int, parameters, scenarios, scenarios_yaml: str = "",
+                 arm_nominal=(), rho=math.nan, derivative_start: str = ""):
         """Returns ``(engine, BatchResult, time_response or None)``; raises ValueError on bad input."""
-        if not scenarios:
-            raise ValueError("no scenarios given")
-        eng = self.engine(controller, scenarios)
-        flat = np.asarray(parameters, dtype=np.float64).reshape(-1)
         n = int(num_candidates)
-        if n < 0 or flat.size != n * eng.spec.dim:
-            raise ValueError(f"controller '{controller}' takes {eng.spec.dim} parameters per candidate: "
-                             f"{n} candidates need {n * eng.spec.dim} values, got {flat.size}")
+        if n < 0 or n * max(len(scenarios), 1) > MAX_EPISODES:
+            raise ValueError(f"num_candidates: must be 0..{MAX_EPISODES // max(len(scenarios), 1)} for "
+                             f"{len(scenarios)} scenario(s), got {n}")
+        eng = self.engine(controller, scenarios, scenarios_yaml, arm_nominal, rho, derivative_start)
+        flat = np.asarray(parameters, dtype=np.float64).reshape(-1)
+        if flat.size != n * eng.spec.dim:
+            raise ValueError(f"parameters: controller '{controller}' takes {eng.spec.dim} parameters per "
+                             f"candidate: {n} candidates need {n * eng.spec.dim} values, got {flat.size}")
         if not np.all(np.isfinite(flat)):
-            raise ValueError(f"parameters must be finite ({int((~np.isfinite(flat)).sum())} non-finite values)")
+            raise ValueError(f"parameters: must be finite ({int((~np.isfinite(flat)).sum())} non-finite values)")
         X = flat.reshape(n, eng.spec.dim)
         record = 0 < n * len(scenarios) <= TIME_RESPONSE_MAX_EPISODES
         res = eng.evaluate(X, record=record)
@@ -79,6 +155,7 @@ def fill_response(response, eng, res, tr):
 
     response.dim = eng.spec.dim
     response.costs = [float(c) for c in res.total_cost]
+    response.objective_digest = eng.digest
     episodes = []
     for i in range(res.cost.shape[0]):
         for m, name in enumerate(res.scenarios):
@@ -86,6 +163,7 @@ def fill_response(response, eng, res, tr):
             em.candidate = i
             em.scenario = name
             em.diverged = bool(res.diverged[i, m])
+            em.steps = int(res.steps[i, m])
             em.cost = float(res.cost[i, m])
             em.itse = float(res.itse[i, m])
             em.sign_changes = int(res.sign_changes[i, m])
@@ -102,75 +180,66 @@ def fill_response(response, eng, res, tr):
     return response
 
 
-def make_node(name=None, **kwargs):
-    """Create the server node (rclpy must be initialized). Used by ``main`` and by ``tune`` when it
-    has to start a server in-process."""
-    from rclpy.node import Node
+import rclpy  # noqa: E402  (the evaluator above imports without rclpy)
+from rclpy.executors import ExternalShutdownException  # noqa: E402
+from rclpy.node import Node  # noqa: E402
 
-    from manipulator_interfaces.srv import EvaluateBatch
+from manipulator_interfaces.srv import EvaluateBatch  # noqa: E402
 
-    class EpisodeServer(Node):
-        def __init__(self):
-            super().__init__(name or f"episode_server_{os.getpid()}", **kwargs)
-            self.declare_parameter("arm_params_file", "")
-            self.declare_parameter("scenarios_file", "")
-            self.declare_parameter("rho", RHO)
-            self.declare_parameter("threads", 0)
-            arm_file = self.get_parameter("arm_params_file").value
-            arm = ArmParams.from_yaml(arm_file) if arm_file else ArmParams()
-            rho = float(self.get_parameter("rho").value)
-            if not (np.isfinite(rho) and rho >= 0):
-                raise ValueError(f"parameter 'rho' must be a finite number >= 0, got {rho}")
-            self.evaluator = BatchEvaluator(arm, self.get_parameter("scenarios_file").value or None, rho,
-                                            int(self.get_parameter("threads").value) or None)
-            self.requests = 0
-            self.srv = self.create_service(EvaluateBatch, "~/evaluate_batch", self.on_request)
-            self.service_name = self.get_fully_qualified_name().rstrip("/") + "/evaluate_batch"
-            self.get_logger().info(f"serving {self.service_name}")
 
-        def on_request(self, request, response):
-            self.requests += 1
-            try:
-                eng, res, tr = self.evaluator.evaluate(request.controller, request.num_candidates,
-                                                       request.parameters, list(request.scenarios))
-            except ValueError as exc:
-                response.success = False
-                response.message = str(exc)
-                self.get_logger().warning(f"refused request: {exc}")
-                return response
-            except Exception as exc:  # never crash the server on a request
-                response.success = False
-                response.message = f"internal error: {type(exc).__name__}: {exc}"
-                self.get_logger().error(response.message)
-                return response
-            fill_response(response, eng, res, tr)
-            response.success = True
-            n_div = int(res.diverged.sum())
-            response.message = f"{res.cost.size} episodes" + (f", {n_div} diverged" if n_div else "")
+class EpisodeServer(Node):
+    """The server node; raises :class:`ConfigError` for invalid parameters."""
+
+    def __init__(self, name: str | None = None, **kwargs):
+        super().__init__(name or f"episode_server_{os.getpid()}", **kwargs)
+        p = SERVER_PARAMETERS.declare(self)
+        arm = ArmParams.from_yaml(p["arm_params_file"]) if p["arm_params_file"] else ArmParams()
+        self.evaluator = BatchEvaluator(arm, p["scenarios_file"] or None, p["rho"], p["threads"] or None)
+        self.requests = 0
+        self.srv = self.create_service(EvaluateBatch, "~/evaluate_batch", self.on_request)
+        self.service_name = self.get_fully_qualified_name().rstrip("/") + "/evaluate_batch"
+        self.get_logger().info(f"serving {self.service_name}")
+
+    def on_request(self, request, response):
+        self.requests += 1
+        try:
+            eng, res, tr = self.evaluator.evaluate(
+                request.controller, request.num_candidates, request.parameters, list(request.scenarios),
+                request.scenarios_yaml, list(request.arm_nominal), request.rho, request.derivative_start)
+        except ValueError as exc:
+            response.success = False
+            response.message = str(exc)
+            self.get_logger().warning(f"refused request: {exc}", throttle_duration_sec=1.0)
             return response
-
-    return EpisodeServer()
+        except Exception as exc:  # noqa: BLE001 - never crash the server on a request
+            response.success = False
+            response.message = f"internal error: {type(exc).__name__}: {exc}"
+            self.get_logger().error(response.message)
+            return response
+        fill_response(response, eng, res, tr)
+        response.success = True
+        n_div = int(res.diverged.sum())
+        response.message = f"{res.cost.size} episodes" + (f", {n_div} diverged" if n_div else "")
+        return response
 
 
 def main(args=None):
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-
     rclpy.init(args=args)
+    node = None
+    rc = 0
     try:
-        node = make_node()
-    except ValueError as exc:
-        print(f"episode_server: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    try:
+        node = EpisodeServer()
         rclpy.spin(node)
+    except ConfigError as exc:
+        print(f"episode_server: {exc}", file=sys.stderr)
+        rc = 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        node.destroy_node()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return rc
 
 
 if __name__ == "__main__":

@@ -7,15 +7,17 @@ Backends:
 
 * ``engine`` -- the compiled batch engine (all scenarios in one call);
 * ``graph`` -- the real ROS graph: for each scenario a plant node in lockstep and a controller node are
-  started as processes (in a namespace of their own, so parallel runs do not mix), and the ITSE is
-  computed from the ``/tracking_error`` messages the controller publishes. Its ITSE equals the
-  engine's to 1e-9 relative (a test asserts it).
+  started as processes (in a namespace of their own, so parallel runs do not mix), with the scenario's
+  start, plant change, duration and trajectory (written to a file the controller loads); the objective
+  is computed from the ``tracking_error`` messages the controller publishes with the same
+  :func:`~cooa_tuner.objective.objective_update` the engine calls. Its ITSE equals the engine's to 1e-9
+  relative, for any trajectory the engine runs (tested). A diverging episode ends the plant
+  (``exit_on_done``) and is reported ``diverged: true`` with the steps simulated, as the engine does.
 
 Prints a table and one JSON line (``{"controller": ..., "backend": ..., "scenarios": {name: {...}}}``);
-``-p output:=FILE.json`` also writes it to a file, ``-p scenarios_file:=FILE.yaml`` takes the
-scenarios from another file, ``-p record:=FILE.mcap`` records the episodes
-(engine backend only: written headless at 1 kHz with simulated time, without DDS; to record a graph
-run, run ``ros2 run cooa_tuner record`` beside it).
+``output:=FILE.json`` also writes it to a file; ``record:=FILE.mcap`` records the episodes (engine
+backend: headless at 1 kHz with simulated time; to record a graph run, run
+``ros2 run manipulator_recording record`` beside it). Parameters: :data:`EVALUATE_PARAMETERS`.
 """
 from __future__ import annotations
 
@@ -32,30 +34,65 @@ import numpy as np
 
 from manipulator_sim import topics
 from manipulator_sim.dynamics import ArmParams
+from manipulator_sim.parameters import ConfigError, Param, ParameterTable
 from manipulator_sim.scenarios import EVALUATION_SCENARIOS, get_scenarios
 from nn_pid_controller.gains import load_gains
 
 from .engine import EpisodeEngine
-from .objective import RHO, objective_update
 from .metrics import time_response
+from .objective import RHO, objective_update
 
 DEFAULT_SCENARIOS = list(EVALUATION_SCENARIOS)
+BACKENDS = ("engine", "graph")
+
+
+def _gains_ok(path):
+    if not path:
+        raise ValueError("is required (a gains file, e.g. runs/nn_pipd/best_gains.yaml)")
+    load_gains(path)
+
+
+def _arm_ok(path):
+    if path:
+        ArmParams.from_yaml(path)
+
+
+def _some(names):
+    if not names:
+        raise ValueError("name at least one scenario")
+
+
+EVALUATE_PARAMETERS = ParameterTable([
+    Param("gains_file", "string", "", "the gains file to evaluate (required)", check=_gains_ok),
+    Param("scenarios", "string_array", DEFAULT_SCENARIOS, "scenario names",
+          check=_some),
+    Param("scenarios_file", "string", "", "scenario definitions ('' = the built-in scenarios.yaml)"),
+    Param("backend", "string", "engine", "engine: the batch engine; graph: plant and controller nodes in "
+          "lockstep", choices=BACKENDS),
+    Param("arm_params_file", "string", "", "arm parameters of the nominal model and the plant ('' = the "
+          "defaults)", check=_arm_ok),
+    Param("rho", "double", RHO, "weight of the sign changes in the cost (eq. 133)", range=(0.0, math.inf)),
+    Param("record", "string", "", "record the episodes to this MCAP file or rosbag2 directory (engine)"),
+    Param("output", "string", "", "also write the JSON result to this file"),
+    Param("episode_timeout", "double", 0.0, "graph: seconds an episode may take (0 = 60 + 5 ms per step)",
+          range=(0.0, math.inf)),
+])
 
 
 def _episode_dict(name, cost, itse, itse_j, c0, emax, diverged, steps, t, err):
     k = int(steps)
     rise, over, settle = time_response(t[:k], err[:k])
     f = lambda a: [None if not math.isfinite(float(v)) else float(v) for v in a]  # noqa: E731
-    return {"scenario": name, "cost": None if not math.isfinite(cost) else float(cost), "itse": float(itse),
-            "itse_per_joint": f(itse_j), "sign_changes": int(c0), "max_abs_error": f(emax),
+    return {"scenario": name, "cost": None if diverged or not math.isfinite(cost) else float(cost),
+            "itse": float(itse), "itse_per_joint": f(itse_j), "sign_changes": int(c0), "max_abs_error": f(emax),
             "rise_time": f(rise), "overshoot": f(over), "settling_time": f(settle), "diverged": bool(diverged),
             "steps": k}
 
 
-def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenarios_file=""):
+def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenarios_file="", rho=RHO):
     g = load_gains(gains_file)
     arm = ArmParams.from_yaml(arm_params_file) if arm_params_file else ArmParams()
-    eng = EpisodeEngine(g.controller, scenarios, arm, scenarios_file=scenarios_file or None,
+    eng = EpisodeEngine(g.controller, scenarios, arm, rho, scenarios_file=scenarios_file or None,
                         derivative_start=g.derivative_start)
     res = eng.evaluate(g.vector[None, :], record=True)
     tt = res.trajectories
@@ -65,7 +102,10 @@ def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenar
                                   res.sign_changes[0, m], res.max_abs_error[0, m], res.diverged[0, m],
                                   res.steps[0, m], tt["t"], tt["error"][0, m])
     if record:
-        from .recording import record_batch
+        try:
+            from manipulator_recording import record_batch
+        except ImportError:  # TODO(merge): the recording package split
+            from .recording import record_batch
 
         record_batch(record, res, metadata={"gains_file": str(gains_file), "controller": g.controller})
     return g.controller, out
@@ -75,18 +115,40 @@ def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenar
 # graph backend
 # ----------------------------------------------------------------------------------------------
 
-def _ros_args_for(sc, arm_params_file):
-    dist = "none" if sc.disturbance.amplitude == 0 else "paper"
-    if dist == "paper" and (sc.disturbance.amplitude, sc.disturbance.omega, sc.disturbance.start,
-                            sc.disturbance.end) != (1.0, 100.0, 2.0, 6.0):
-        raise ValueError(f"scenario '{sc.name}': the graph backend supports only the paper's disturbance")
-    args = ["-p", "mode:=lockstep", "-p", f"rate_hz:={1.0 / sc.dt}",
-            "-p", f"initial_position:=[{', '.join(repr(float(v)) for v in sc.initial_position)}]",
-            "-p", f"torque_limit:={sc.torque_limit}", "-p", f"disturbance:={dist}",
-            "-p", f"payload_scale:={sc.payload_scale}", "-p", f"max_velocity:={sc.max_velocity}",
-            "-p", f"duration:={sc.duration}"]
+def _param(name, value) -> list:
+    if isinstance(value, (list, tuple)):
+        value = "[" + ",".join(repr(float(v)) for v in value) + "]"
+    elif isinstance(value, float):
+        value = repr(value)
+    elif isinstance(value, bool):
+        value = "true" if value else "false"
+    return ["-p", f"{name}:={value}"]
+
+
+def plant_arguments(sc, arm_params_file="") -> list:
+    """The plant's --ros-args for scenario ``sc`` in lockstep (exit at the end or on divergence)."""
+    if sc.disturbance.amplitude == 0:
+        dist = "none"
+    elif sc.disturbance.is_paper:
+        dist = "paper"
+    else:
+        raise ValueError(f"scenario '{sc.name}': the graph backend supports no disturbance or the paper's "
+                         f"(sin(100 t) N m for 2 <= t <= 6 s), got {sc.disturbance.to_dict()}")
+    args = (_param("mode", "lockstep") + _param("rate_hz", 1.0 / sc.dt)
+            + _param("initial_position", sc.initial_position) + _param("torque_limit", sc.torque_limit)
+            + _param("disturbance", dist) + _param("payload_scale", sc.payload_scale)
+            + _param("max_velocity", sc.max_velocity) + _param("duration", sc.duration)
+            + _param("exit_on_done", True) + _param("marker_rate_hz", 0.0) + _param("robot_description", False))
     if arm_params_file:
-        args += ["-p", f"arm_params_file:={arm_params_file}"]
+        args += _param("arm_params_file", arm_params_file)
+    return args
+
+
+def controller_arguments(sc, gains_file, trajectory_file, arm_params_file="") -> list:
+    args = (_param("gains_file", gains_file) + _param("use_sim_time", True) + _param("rate_hz", 1.0 / sc.dt)
+            + _param("torque_limit", sc.torque_limit) + _param("trajectory", trajectory_file))
+    if arm_params_file:
+        args += _param("arm_params_file", arm_params_file)
     return args
 
 
@@ -108,103 +170,139 @@ def _stop(proc):
             proc.wait()
 
 
-def run_graph_episode(gains_file, sc, node, executor, arm_params_file="", timeout=None, log_dir=None):
-    """One scenario through the ROS graph (plant in lockstep + controller node, as processes).
-    ``node`` is an rclpy node of this process, spun here through ``executor``, that observes the
-    controller's ``tracking_error`` messages (error and command of every step)."""
-    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-    from sensor_msgs.msg import JointState
-
-    n = sc.n_steps
-    ns = f"/evaluate_{os.getpid()}_{sc.name}_{int(time.time() * 1e3) % 100000}"
-    log_dir = Path(log_dir or os.environ.get("TMPDIR", "/tmp"))
-    log_dir.mkdir(parents=True, exist_ok=True)
-    records = {}
-    h_ns = int(round(sc.dt * 1e9))
-
-    def on_err(msg):
-        k = int(round((msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec) / h_ns))
-        if k < n and k not in records:
-            records[k] = (np.array(msg.position), np.array(msg.effort))
-
-    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-    err_topic = ns + topics.TRACKING_ERROR
-    sub = node.create_subscription(JointState, err_topic, on_err, qos)
-    remap = ["-r", f"__ns:={ns}"]
-    plant_cmd = ["ros2", "run", "manipulator_sim", "plant", "--ros-args"] + remap + _ros_args_for(
-        sc, arm_params_file)
-    ctrl_cmd = ["ros2", "run", "nn_pid_controller", "controller", "--ros-args"] + remap + [
-        "-p", f"gains_file:={gains_file}", "-p", "use_sim_time:=true", "-p", f"rate_hz:={1.0 / sc.dt}",
-        "-p", f"torque_limit:={sc.torque_limit}"]
-    if arm_params_file:
-        ctrl_cmd += ["-p", f"arm_params_file:={arm_params_file}"]
-    procs = []
-    tag = ns.strip("/")
-
-    def wait(cond, limit, what):
-        t_end = time.monotonic() + limit
-        while not cond():
-            executor.spin_once(timeout_sec=0.05)
-            for p, _ in procs:
-                if p.poll() is not None and not cond():
-                    executor.spin_once(timeout_sec=0.5)
-                    if cond():
-                        return
-                    raise RuntimeError(f"scenario '{sc.name}': a node exited with code {p.returncode} "
-                                       f"while {what} ({len(records)}/{n} steps; logs {log_dir}/{tag}_*.log)")
-            if time.monotonic() > t_end:
-                raise TimeoutError(f"scenario '{sc.name}': timed out {what} ({len(records)}/{n} steps "
-                                   f"in {limit:.0f} s; logs {log_dir}/{tag}_*.log)")
-
-    try:
-        procs.append(_spawn(ctrl_cmd, log_dir / f"{tag}_controller.log"))
-        # the observer must be matched with the controller's publisher before the first step
-        wait(lambda: node.count_publishers(err_topic) > 0, 60.0, "waiting for the controller node")
-        procs.append(_spawn(plant_cmd, log_dir / f"{tag}_plant.log"))
-        wait(lambda: len(records) == n, timeout or (60.0 + n * 0.005), "running the episode")
-    finally:
-        for p, f in reversed(procs):
-            _stop(p)
-            f.close()
-        node.destroy_subscription(sub)
-    acc, emax, prev_tau, last = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
-    c0 = 0
-    err = np.empty((n, 3))
-    for k in range(n):
-        e, tau = records[k]
-        err[k] = e
-        c0 += objective_update(k, k * sc.dt, sc.dt, e, tau, acc, emax, prev_tau, last)
-    itse = float(acc.sum())
-    cost = itse + RHO * c0
-    return _episode_dict(sc.name, cost, itse, acc, c0, emax, False, n, np.arange(n) * sc.dt, err)
+class GraphEpisodeError(RuntimeError):
+    pass
 
 
-def evaluate_graph(gains_file, scenarios, arm_params_file="", record="", scenarios_file=""):
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
+import rclpy  # noqa: E402  (the engine backend above imports without rclpy)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
 
-    if record:
-        raise ValueError("parameter 'record' works with backend:=engine; to record a graph run, start "
-                         "'ros2 run cooa_tuner record' beside it")
-    g = load_gains(gains_file)
-    scs = get_scenarios(scenarios, scenarios_file or None)
-    own = not rclpy.ok()
-    if own:
-        rclpy.init()
-    node = Node(f"evaluate_observer_{os.getpid()}")
-    ex = SingleThreadedExecutor()
-    ex.add_node(node)
-    out = {}
-    try:
-        for sc in scs:
-            out[sc.name] = run_graph_episode(str(Path(gains_file).resolve()), sc, node, ex, arm_params_file)
-    finally:
-        ex.shutdown(timeout_sec=1.0)
-        node.destroy_node()
-        if own:
-            rclpy.try_shutdown()
-    return g.controller, out
+
+class EvaluateNode(Node):
+    """Reads the parameters; for the graph backend observes the controller's tracking_error."""
+
+    def __init__(self, **kwargs):
+        super().__init__(f"evaluate_{os.getpid()}", **kwargs)
+        self.p = EVALUATE_PARAMETERS.declare(self)
+        try:
+            get_scenarios(self.p["scenarios"], self.p["scenarios_file"] or None)
+        except ValueError as exc:
+            raise ConfigError("scenarios", str(exc)) from None
+        self._executor = SingleThreadedExecutor()
+        self._executor.add_node(self)
+
+    def run(self) -> dict:
+        p = self.p
+        if p["backend"] == "engine":
+            controller, results = evaluate_engine(p["gains_file"], p["scenarios"], p["arm_params_file"],
+                                                  p["record"], p["scenarios_file"], p["rho"])
+        else:
+            if p["record"]:
+                raise ConfigError("record", "works with backend:=engine; to record a graph run, start "
+                                            "'ros2 run manipulator_recording record' beside it")
+            controller, results = self.evaluate_graph()
+        doc = {"controller": controller, "backend": p["backend"], "gains_file": str(p["gains_file"]),
+               "scenarios": results}
+        if p["output"]:
+            Path(p["output"]).parent.mkdir(parents=True, exist_ok=True)
+            Path(p["output"]).write_text(json.dumps(doc, indent=1) + "\n")
+        return doc
+
+    def evaluate_graph(self):
+        p = self.p
+        g = load_gains(p["gains_file"])
+        gains = str(Path(p["gains_file"]).resolve())
+        out = {}
+        for sc in get_scenarios(p["scenarios"], p["scenarios_file"] or None):
+            out[sc.name] = self.run_graph_episode(gains, sc, p["arm_params_file"], p["rho"], p["episode_timeout"])
+        return g.controller, out
+
+    def run_graph_episode(self, gains_file, sc, arm_params_file="", rho=RHO, timeout=0.0, log_dir=None):
+        """One scenario through the ROS graph (plant in lockstep + controller, as processes)."""
+        n = sc.n_steps
+        ns = f"/evaluate_{os.getpid()}_{sc.name}_{int(time.time() * 1e3) % 100000}"
+        tag = ns.strip("/")
+        log_dir = Path(log_dir or os.environ.get("TMPDIR", "/tmp"))
+        log_dir.mkdir(parents=True, exist_ok=True)
+        traj_file = log_dir / f"{tag}_trajectory.yaml"
+        import yaml
+
+        traj_file.write_text(yaml.safe_dump({"trajectory": sc.trajectory.to_dict()}, sort_keys=False))
+        records = {}
+        h_ns = int(round(sc.dt * 1e9))
+
+        def on_err(msg):
+            k = int(round((msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec) / h_ns))
+            if k < n and k not in records:
+                records[k] = (np.array(msg.position), np.array(msg.effort))
+
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+        err_topic = ns + topics.TRACKING_ERROR
+        sub = self.create_subscription(JointState, err_topic, on_err, qos)
+        remap = ["-r", f"__ns:={ns}"]
+        plant_cmd = (["ros2", "run", "manipulator_sim", "plant", "--ros-args"] + remap
+                     + plant_arguments(sc, arm_params_file))
+        ctrl_cmd = (["ros2", "run", "nn_pid_controller", "controller", "--ros-args"] + remap
+                    + controller_arguments(sc, gains_file, str(traj_file), arm_params_file))
+        procs = []
+        logs = f"logs {log_dir}/{tag}_*.log"
+        ex = self._executor
+
+        def spin_until(cond, limit, what):
+            t_end = time.monotonic() + limit
+            while not cond():
+                ex.spin_once(timeout_sec=0.05)
+                for proc, _ in procs:
+                    if proc.poll() is not None and not cond():
+                        return proc
+                if time.monotonic() > t_end:
+                    raise GraphEpisodeError(f"scenario '{sc.name}': timed out {what} ({len(records)}/{n} steps "
+                                            f"in {limit:.0f} s; {logs})")
+            return None
+
+        diverged = False
+        try:
+            procs.append(_spawn(ctrl_cmd, log_dir / f"{tag}_controller.log"))
+            # the observer must be matched with the controller's publisher before the first step
+            ended = spin_until(lambda: self.count_publishers(err_topic) > 0, 60.0, "waiting for the controller node")
+            if ended is not None:
+                raise GraphEpisodeError(f"scenario '{sc.name}': the controller exited with code "
+                                        f"{ended.returncode} before the episode ({logs})")
+            procs.append(_spawn(plant_cmd, log_dir / f"{tag}_plant.log"))
+            plant = procs[-1][0]
+            ended = spin_until(lambda: len(records) == n, timeout or (60.0 + n * 0.005), "running the episode")
+            if ended is not None:
+                # a node ended before all n steps: the messages already sent may still be in flight
+                drain_end = time.monotonic() + 1.0
+                while time.monotonic() < drain_end and len(records) < n:
+                    ex.spin_once(timeout_sec=0.05)
+                if ended is plant and plant.returncode == 1:
+                    diverged = True          # exit_on_done: the plant diverged (its log says at which step)
+                elif len(records) < n:
+                    raise GraphEpisodeError(f"scenario '{sc.name}': the {'plant' if ended is plant else 'controller'} "
+                                            f"exited with code {ended.returncode} after {len(records)}/{n} steps ({logs})")
+        finally:
+            for proc, f in reversed(procs):
+                _stop(proc)
+                f.close()
+            self.destroy_subscription(sub)
+        steps = len(records)
+        if sorted(records) != list(range(steps)):
+            missing = sorted(set(range(max(records, default=-1) + 1)) - set(records))[:5]
+            raise GraphEpisodeError(f"scenario '{sc.name}': tracking_error of step(s) {missing} never arrived ({logs})")
+        acc, emax, prev_tau, last = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
+        c0 = 0
+        err = np.empty((max(steps, 1), 3))
+        for k in range(steps):
+            e, tau = records[k]
+            err[k] = e
+            c0 += objective_update(k, k * sc.dt, sc.dt, e, tau, acc, emax, prev_tau, last)
+        itse = float(acc.sum())
+        return _episode_dict(sc.name, itse + rho * c0, itse, acc, c0, emax, diverged, steps,
+                             np.arange(max(steps, 1)) * sc.dt, err[:max(steps, 1)])
 
 
 def format_table(controller, backend, results) -> str:
@@ -219,54 +317,32 @@ def format_table(controller, backend, results) -> str:
         lines.append(f"{name:<18} {fmt(r['itse'], '.5e'):>12} {r['sign_changes']:>6} "
                      f"{fmt(r['cost'], '.5e'):>12} {trip(r['max_abs_error']):>26} {trip(r['rise_time']):>20} "
                      f"{trip(r['overshoot']):>20} {trip(r['settling_time']):>20}"
-                     + ("  DIVERGED" if r["diverged"] else ""))
+                     + (f"  DIVERGED after {r['steps']} steps" if r["diverged"] else ""))
     return "\n".join(lines)
 
 
-def run(gains_file, scenarios, backend="engine", arm_params_file="", record="", output="", scenarios_file=""):
-    if backend not in ("engine", "graph"):
-        raise ValueError(f"parameter 'backend' must be 'engine' or 'graph', got '{backend}'")
-    if not gains_file:
-        raise ValueError("parameter 'gains_file' is required")
-    get_scenarios(scenarios, scenarios_file or None)  # validates names and the file
-    fn = evaluate_engine if backend == "engine" else evaluate_graph
-    controller, results = fn(gains_file, scenarios, arm_params_file, record, scenarios_file)
-    doc = {"controller": controller, "backend": backend, "gains_file": str(gains_file), "scenarios": results}
-    if output:
-        Path(output).parent.mkdir(parents=True, exist_ok=True)
-        Path(output).write_text(json.dumps(doc, indent=1) + "\n")
-    return doc
-
-
 def main(args=None):
-    import rclpy
-    from rclpy.node import Node
-
-    import signal
-
-    from . import mcap_io
-
-    # SIGTERM closes an open recording cleanly (SIGINT is rclpy's)
-    mcap_io.install_signal_handlers(signals=(signal.SIGTERM,))
     rclpy.init(args=args)
-    node = Node("evaluate")
-    for key, default in (("gains_file", ""), ("scenarios", DEFAULT_SCENARIOS), ("backend", "engine"),
-                         ("arm_params_file", ""), ("record", ""), ("output", ""), ("scenarios_file", "")):
-        node.declare_parameter(key, default)
-    p = {k: node.get_parameter(k).value for k in ("gains_file", "scenarios", "backend", "arm_params_file",
-                                                  "record", "output", "scenarios_file")}
-    node.destroy_node()
+    node = None
+    rc = 0
     try:
-        doc = run(p["gains_file"], list(p["scenarios"]), p["backend"], p["arm_params_file"], p["record"],
-                  p["output"], p["scenarios_file"])
-    except (ValueError, TimeoutError, RuntimeError) as exc:
+        node = EvaluateNode()
+        doc = node.run()
+        print(format_table(doc["controller"], doc["backend"], doc["scenarios"]))
+        print(json.dumps(doc, separators=(",", ":")))
+    except (ConfigError, ValueError) as exc:
         print(f"evaluate: {exc}", file=sys.stderr)
+        rc = 2
+    except GraphEpisodeError as exc:
+        print(f"evaluate: {exc}", file=sys.stderr)
+        rc = 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        rc = 130
+    finally:
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
-        return 2
-    print(format_table(doc["controller"], doc["backend"], doc["scenarios"]))
-    print(json.dumps(doc, separators=(",", ":")))
-    rclpy.try_shutdown()
-    return 0
+    return rc
 
 
 if __name__ == "__main__":

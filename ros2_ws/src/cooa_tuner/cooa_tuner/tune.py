@@ -3,21 +3,32 @@
     ros2 run cooa_tuner tune --ros-args -p controller:=nn_pipd -p population:=100 -p iterations:=500 \\
         -p seed:=1 -p output_dir:=runs/nn_pipd
 
-Writes into ``output_dir``: ``config.yaml`` (the run's configuration), ``history.csv`` (best cost per
-iteration), ``progress.jsonl`` (per iteration: best cost, evaluations, wall time, best parameters), ``best_gains.yaml`` (loadable by the controller node; seed and command in its header),
-``checkpoint.pkl`` after every iteration (atomic replace), and at the end ``tuning.mcap`` (progress
-messages, the configuration, and the best candidate's training episodes at 1 kHz) and ``result.json``.
-Killed at any point (SIGKILL included) and restarted with ``-p resume:=true``, it loses at most the
-iteration in flight and ends with the same result as an uninterrupted run of the same seed.
+Writes into ``output_dir``: ``config.yaml`` (the fully resolved configuration), ``history.csv`` (best
+cost per iteration), ``progress.jsonl`` (per iteration: best cost, evaluations, wall time, best
+parameters), ``best_gains.yaml`` (a ROS parameters file: ``ros2 run nn_pid_controller controller
+--ros-args --params-file best_gains.yaml``; seed and command in its header), ``checkpoint.pkl`` after
+every iteration (atomic replace), and at the end ``result.json`` and ``tuning.mcap`` (progress
+messages, the configuration, the best candidate's training episodes at 1 kHz).
 
-Every evaluation is a call of the ``EvaluateBatch`` service; with several episode servers on the domain
-each population is split across them (same result as one server); a server that does not answer
-within ``call_timeout`` seconds (killed, host gone) is set aside and its share goes to the others.
-When none answers within ``server_wait`` seconds (or none is left), ``tune`` starts one in-process
-and says so.
+Resume: killed at any point (SIGKILL included) and restarted with ``-p resume:=true``, it loses at most
+the iteration in flight and ends with the same result as an uninterrupted run. The checkpoint holds the
+fully resolved configuration (the COOA settings, the objective -- every scenario's definition, the
+nominal arm, rho, the derivative-start convention -- and the search space) and its sha256; a resume
+whose configuration differs in anything is refused, naming the fields that differ.
+
+Every evaluation is a call of the ``EvaluateBatch`` service carrying the objective's definition; each
+reply must carry the same objective digest. With several episode servers on the domain each population
+is split across them (same result as one server); a server that does not answer within
+``call_timeout`` seconds is set aside and its share goes to the others. When none answers within
+``server_wait`` seconds (or none is left), ``tune`` starts one in-process and says so.
+
+COOA searches the controller's :class:`~nn_pid_controller.bounds.SearchSpace` in its search
+coordinates (log10 for log-scaled bounds) and evaluates the mapped parameters. The paper's readings of
+COOA that :class:`cooa_tuner.cooa.Coot` supports are parameters (see :data:`TUNE_PARAMETERS`).
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -29,14 +40,66 @@ from pathlib import Path
 
 import numpy as np
 
-from manipulator_sim.scenarios import TRAINING_SCENARIOS
-from nn_pid_controller.controllers import get_spec
+from manipulator_sim.dynamics import ArmParams
+from manipulator_sim.parameters import ConfigError, Param, ParameterTable
+from manipulator_sim.scenarios import TRAINING_SCENARIOS, get_scenarios, scenarios_yaml
+from nn_pid_controller.bounds import SearchSpace, controller_search_space
+from nn_pid_controller.controllers import CONTROLLERS, DEFAULT_DERIVATIVE_START, DERIVATIVE_START, get_spec
 
 from .cooa import Coot
-from .objective import RHO
+from .objective import RHO, objective_definition, objective_digest
 
 CHECKPOINT = "checkpoint.pkl"
 PROGRESS = "progress.jsonl"
+CHECKPOINT_VERSION = 2
+
+
+def _non_empty(v):
+    if not v:
+        raise ValueError("must not be empty")
+
+
+TUNE_PARAMETERS = ParameterTable([
+    Param("controller", "string", "nn_pipd", "the controller to tune", choices=tuple(CONTROLLERS)),
+    Param("population", "integer", 100, "COOA population N (the paper: 100)", range=(2, 1_000_000)),
+    Param("iterations", "integer", 500, "COOA iterations including the initial population (the paper: "
+          "500); a run makes population x iterations evaluations", range=(1, 1_000_000)),
+    Param("seed", "integer", 1, "seed of COOA's random generator", range=(0, 2 ** 63 - 1)),
+    Param("output_dir", "string", "runs/tune", "directory of the run's files", check=_non_empty),
+    Param("resume", "bool", False, "continue from output_dir's checkpoint (refused if the configuration "
+          "differs)"),
+    Param("scenarios", "string_array", list(TRAINING_SCENARIOS), "training scenarios; the cost is the sum "
+          "over them", check=_non_empty),
+    Param("scenarios_file", "string", "", "scenario definitions ('' = the built-in scenarios.yaml)"),
+    Param("bounds_file", "string", "", "overrides of the search bounds (nn_pid_controller.bounds)"),
+    Param("arm_params_file", "string", "", "the controller's nominal model ('' = the defaults)"),
+    Param("rho", "double", RHO, "weight of the torque sign changes in the cost (eq. 133)",
+          range=(0.0, math.inf)),
+    Param("derivative_start", "string", DEFAULT_DERIVATIVE_START, "error history before the first step "
+          "(nn_pid_controller.controllers.DERIVATIVE_START)", choices=DERIVATIVE_START),
+    Param("leader_selection", "string", "index", "COOA: a member's leader by the original code's index "
+          "rule (index) or drawn at random per member and iteration, as the paper says (random)",
+          choices=("index", "random")),
+    Param("leader_evaluation", "string", "sequential", "COOA: leader trials one at a time as COOT.m "
+          "(sequential) or all around the same global best in one batch (batch)",
+          choices=("sequential", "batch")),
+    Param("gbest_update", "string", "original", "COOA: the global best the leaders circle is updated by "
+          "leader trials only (original) or by every evaluation (all: the paper's 'population's best')",
+          choices=("original", "all")),
+    Param("reflection", "string", "origin", "COOA eq. 130: -gBest reflects through the origin (origin) or "
+          "through the centre of the box (center)", choices=("origin", "center")),
+    Param("initial_groups", "string", "original", "COOA: leaders and members drawn separately (original) "
+          "or the best initial points become the leaders (sorted: the paper's text)",
+          choices=("original", "sorted")),
+    Param("server_wait", "double", 3.0, "seconds to wait for an episode server before starting one "
+          "in-process", range=(0.0, 3600.0)),
+    Param("call_timeout", "double", 120.0, "seconds a server may take for its share of a batch before "
+          "it is set aside", range=(0.0, math.inf), exclusive_low=True),
+    Param("record", "bool", True, "write tuning.mcap at the end"),
+])
+
+#: The COOA options that are tune parameters (Coot keyword arguments).
+COOA_OPTIONS = ("leader_selection", "leader_evaluation", "gbest_update", "reflection", "initial_groups")
 
 
 @dataclass
@@ -48,29 +111,94 @@ class TuneConfig:
     output_dir: str = "runs/tune"
     resume: bool = False
     scenarios: list = field(default_factory=lambda: list(TRAINING_SCENARIOS))
+    scenarios_file: str = ""
     bounds_file: str = ""
     arm_params_file: str = ""
     rho: float = RHO
+    derivative_start: str = DEFAULT_DERIVATIVE_START
     leader_selection: str = "index"
     leader_evaluation: str = "sequential"
+    gbest_update: str = "original"
+    reflection: str = "origin"
+    initial_groups: str = "original"
     server_wait: float = 3.0
     call_timeout: float = 120.0
     record: bool = True
     command: str = ""
 
+    @classmethod
+    def from_values(cls, values: dict) -> "TuneConfig":
+        v = TUNE_PARAMETERS.validate({k: values[k] for k in values if k in TUNE_PARAMETERS})
+        return cls(**v, command=values.get("command", ""))
+
     def validate(self):
-        spec = get_spec(self.controller)  # raises with the known names
-        for key in ("population", "iterations"):
-            v = getattr(self, key)
-            if not isinstance(v, (int, np.integer)) or v < (2 if key == "population" else 1):
-                raise ValueError(f"parameter '{key}' must be an integer >= {2 if key == 'population' else 1}, got {v!r}")
-        if not self.output_dir:
-            raise ValueError("parameter 'output_dir' must not be empty")
-        if not self.scenarios:
-            raise ValueError("parameter 'scenarios' must name at least one scenario")
-        if not (math.isfinite(self.rho) and self.rho >= 0):
-            raise ValueError(f"parameter 'rho' must be a finite number >= 0, got {self.rho}")
-        return spec
+        return TUNE_PARAMETERS.validate({k: v for k, v in asdict(self).items() if k in TUNE_PARAMETERS})
+
+
+@dataclass
+class TuningSetup:
+    """Everything a run's configuration resolves to: the search space, the objective (definition,
+    digest, the request fields servers need) and the configuration digest."""
+
+    spec: object
+    space: SearchSpace
+    objective: dict
+    objective_digest: str
+    request_fields: dict
+    resolved: dict
+    digest: str
+
+
+def resolve(cfg: TuneConfig) -> TuningSetup:
+    """Validate ``cfg`` and resolve it; ``ConfigError`` naming the parameter on bad input."""
+    cfg.validate()
+    spec = get_spec(cfg.controller)
+    try:
+        space = controller_search_space(spec, cfg.bounds_file)
+    except ValueError as exc:
+        raise ConfigError("bounds_file", str(exc)) from None
+    try:
+        scs = get_scenarios(list(cfg.scenarios), cfg.scenarios_file or None)
+    except ValueError as exc:
+        raise ConfigError("scenarios_file" if cfg.scenarios_file and "unknown scenario" not in str(exc)
+                          else "scenarios", str(exc)) from None
+    try:
+        arm = ArmParams.from_yaml(cfg.arm_params_file) if cfg.arm_params_file else ArmParams()
+    except ValueError as exc:
+        raise ConfigError("arm_params_file", str(exc)) from None
+    if len({s.dt for s in scs}) != 1:
+        raise ConfigError("scenarios", "all training scenarios need the same step dt")
+    objective = objective_definition(spec.name, scs, arm, cfg.rho, cfg.derivative_start)
+    odigest = objective_digest(objective)
+    fields = {"scenarios_yaml": scenarios_yaml(scs), "arm_nominal": arm.as_array().tolist(), "rho": cfg.rho,
+              "derivative_start": cfg.derivative_start, "digest": odigest}
+    resolved = {"controller": spec.name, "population": cfg.population, "iterations": cfg.iterations,
+                "seed": cfg.seed, "cooa": {k: getattr(cfg, k) for k in COOA_OPTIONS},
+                "objective": objective, "search_space": space.describe()}
+    digest = hashlib.sha256(json.dumps(resolved, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+    return TuningSetup(spec, space, objective, odigest, fields, resolved, digest)
+
+
+def config_differences(saved, now, prefix="") -> list:
+    """Dotted names of the entries where two resolved configurations differ, with both values."""
+    out = []
+    if isinstance(saved, dict) and isinstance(now, dict):
+        for k in sorted(set(saved) | set(now), key=str):
+            name = f"{prefix}.{k}" if prefix else str(k)
+            if k not in saved:
+                out.append((name, "<absent>", now[k]))
+            elif k not in now:
+                out.append((name, saved[k], "<absent>"))
+            else:
+                out += config_differences(saved[k], now[k], name)
+    elif saved != now:
+        out.append((prefix, saved, now))
+    return out
+
+
+def _short(v, n=60):
+    s = json.dumps(v, default=str) if not isinstance(v, str) else v
+    return s if len(s) <= n else s[: n - 3] + "..."
 
 
 def _atomic_write(path: Path, data: bytes):
@@ -82,12 +210,6 @@ def _atomic_write(path: Path, data: bytes):
     os.replace(tmp, path)
 
 
-def search_bounds(cfg: TuneConfig):
-    from nn_pid_controller.bounds import controller_search_space
-
-    return controller_search_space(cfg.controller, cfg.bounds_file).bounds
-
-
 def _fmt_time(s):
     if not math.isfinite(s):
         return "?"
@@ -95,30 +217,38 @@ def _fmt_time(s):
     return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
 
 
-def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
-    """COOA with checkpoints. ``evaluate(X) -> costs`` evaluates a batch; ``on_iteration(row)`` is called
-    after every iteration with the row just appended to ``progress.jsonl``. Returns the final result dict.
-
-    Pure Python (no rclpy): the ROS node passes an ``evaluate`` that calls the episode servers.
-    """
-    spec = cfg.validate()
+def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None, setup: TuningSetup | None = None):
+    """COOA with checkpoints. ``evaluate(X) -> costs`` evaluates a batch of parameter vectors (rows,
+    parameter units); ``on_iteration(row)`` is called after every iteration with the row just appended
+    to ``progress.jsonl``. Returns the final result dict. Pure Python (no rclpy)."""
+    setup = setup or resolve(cfg)
+    spec, space = setup.spec, setup.space
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    bounds = search_bounds(cfg)
     ckpt = out / CHECKPOINT
-    def fun(X):
-        return np.asarray(evaluate(X), dtype=np.float64)
 
-    opt = Coot(fun, bounds, population=cfg.population, iterations=cfg.iterations, seed=cfg.seed,
-               leader_selection=cfg.leader_selection, leader_evaluation=cfg.leader_evaluation)
+    def fun(U):
+        return np.asarray(evaluate(space.to_params(U)), dtype=np.float64)
+
+    opt = Coot(fun, space.search_bounds, population=cfg.population, iterations=cfg.iterations, seed=cfg.seed,
+               **{k: getattr(cfg, k) for k in COOA_OPTIONS})
     wall_before = 0.0
     if cfg.resume and ckpt.is_file():
-        with open(ckpt, "rb") as f:
-            saved = pickle.load(f)
-        if saved["config"]["controller"] != cfg.controller or saved["config"]["seed"] != cfg.seed \
-                or saved["config"]["population"] != cfg.population or saved["config"]["iterations"] != cfg.iterations:
-            raise ValueError(f"checkpoint {ckpt} belongs to another run ({saved['config']['controller']}, "
-                             f"seed {saved['config']['seed']}); use another output_dir or resume:=false")
+        try:
+            with open(ckpt, "rb") as f:
+                saved = pickle.load(f)
+        except Exception as exc:  # noqa: BLE001 - a damaged file: say so, never start over silently
+            raise ConfigError("resume", f"checkpoint {ckpt} cannot be read ({type(exc).__name__}: {exc}); move "
+                                        f"it away to start afresh") from None
+        if not isinstance(saved, dict) or saved.get("version") != CHECKPOINT_VERSION or "digest" not in saved:
+            raise ConfigError("resume", f"checkpoint {ckpt} was written by another version of tune (no "
+                                        f"configuration digest); use another output_dir or resume:=false")
+        if saved["digest"] != setup.digest:
+            diffs = config_differences(saved["resolved"], setup.resolved)
+            shown = "; ".join(f"'{n}' is {_short(a)} in the checkpoint and {_short(b)} now" for n, a, b in diffs[:4])
+            raise ConfigError("resume", f"checkpoint {ckpt} belongs to another configuration: {shown}"
+                              + (f" (and {len(diffs) - 4} more)" if len(diffs) > 4 else "")
+                              + "; use another output_dir, or resume:=false to start afresh")
         opt.set_state(saved["optimizer"])
         wall_before = saved.get("wall_s", 0.0)
         _truncate_progress(out / PROGRESS, opt.nit)
@@ -127,11 +257,10 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
         if cfg.resume:
             log(f"resume requested but no checkpoint in {out}: starting from scratch")
         (out / PROGRESS).unlink(missing_ok=True)
-    (out / "config.yaml").write_text(_config_yaml(cfg, spec, bounds))
+    _atomic_write(out / "config.yaml", _config_yaml(cfg, setup).encode())
 
     t0 = time.monotonic()
     evals_at_start, nit_at_start = opt.nfev, opt.nit
-    history_path = out / "history.csv"
     while not opt.done:
         it_start = time.monotonic()
         opt.step()
@@ -139,23 +268,30 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None):
         elapsed = now - t0
         rate = (opt.nfev - evals_at_start) / elapsed if elapsed > 0 else float("nan")
         eta = (cfg.iterations - opt.nit) * elapsed / max(opt.nit - nit_at_start, 1)
+        best_x = space.to_params(opt.best_x)
         # durable outputs first, then the checkpoint that points past them
         row = {"iteration": opt.nit, "best_cost": opt.best_cost, "nfev": opt.nfev, "evals_per_s": rate,
-               "time_ns": time.time_ns(), "best_x": [float(v) for v in opt.best_x]}
+               "time_ns": time.time_ns(), "best_x": [float(v) for v in best_x]}
         _append_progress(out / PROGRESS, row)
-        _write_history(history_path, opt.history, cfg.population)
-        _write_gains(out / "best_gains.yaml", cfg, opt.best_x, opt.best_cost, opt.nit)
-        _atomic_write(ckpt, pickle.dumps({"config": asdict(cfg), "optimizer": opt.get_state(),
-                                          "wall_s": wall_before + elapsed}))
+        _write_history(out / "history.csv", opt.history, cfg.population)
+        _write_gains(out / "best_gains.yaml", cfg, best_x, opt.best_cost, opt.nit)
+        _atomic_write(ckpt, pickle.dumps({"version": CHECKPOINT_VERSION, "digest": setup.digest,
+                                          "resolved": setup.resolved, "config": asdict(cfg),
+                                          "optimizer": opt.get_state(), "wall_s": wall_before + elapsed}))
         log(f"[{cfg.controller}] iter {opt.nit}/{cfg.iterations}  best {opt.best_cost:.6e}  "
             f"evals {opt.nfev}  {rate:,.0f} evals/s  ({now - it_start:.2f} s/iter)  ETA {_fmt_time(eta)}")
         if on_iteration is not None:
             on_iteration(row)
     wall = wall_before + (time.monotonic() - t0)
+    best_x = space.to_params(opt.best_x)
     result = {"controller": cfg.controller, "seed": cfg.seed, "population": cfg.population,
               "iterations": cfg.iterations, "scenarios": list(cfg.scenarios), "best_cost": float(opt.best_cost),
-              "nfev": int(opt.nfev), "wall_s": wall, "x": [float(v) for v in opt.best_x],
-              "parameter_names": spec.full_names()}
+              "nfev": int(opt.nfev), "wall_s": wall, "x": [float(v) for v in best_x],
+              "parameter_names": list(space.names), "derivative_start": cfg.derivative_start,
+              "cooa": {k: getattr(cfg, k) for k in COOA_OPTIONS},
+              "search_space": space.describe(), "bound_hits": space.bound_hits(best_x),
+              "objective": setup.objective, "objective_digest": setup.objective_digest,
+              "config_digest": setup.digest}
     _atomic_write(out / "result.json", (json.dumps(result, indent=1) + "\n").encode())
     return result
 
@@ -174,12 +310,13 @@ def _truncate_progress(path, n):
         _atomic_write(path, "".join(line + "\n" for line in lines).encode())
 
 
-def _config_yaml(cfg, spec, bounds):
+def _config_yaml(cfg, setup):
     import yaml
 
-    d = asdict(cfg)
-    d["parameter_names"] = spec.full_names()
-    d["bounds"] = {n: [float(lo), float(hi)] for n, (lo, hi) in zip(spec.full_names(), bounds)}
+    d = {k: v for k, v in asdict(cfg).items()}
+    d["config_digest"] = setup.digest
+    d["objective_digest"] = setup.objective_digest
+    d["resolved"] = setup.resolved
     return yaml.safe_dump(d, sort_keys=False)
 
 
@@ -196,134 +333,147 @@ def _write_gains(path, cfg, x, cost, iteration):
     header = {"tuned_by": "cooa_tuner tune", "controller": cfg.controller, "seed": cfg.seed,
               "population": cfg.population, "iterations": cfg.iterations, "iteration": int(iteration),
               "training_scenarios": list(cfg.scenarios), "training_cost": float(cost),
-              "command": cfg.command or _default_command(cfg)}
+              "command": cfg.command or default_command(cfg)}
     tmp = path.with_name(path.name + ".tmp")
-    save_gains(tmp, cfg.controller, x, header)
+    save_gains(tmp, cfg.controller, x, header, derivative_start=cfg.derivative_start)
     os.replace(tmp, path)
 
 
-def _default_command(cfg):
-    return (f"ros2 run cooa_tuner tune --ros-args -p controller:={cfg.controller} -p population:={cfg.population} "
-            f"-p iterations:={cfg.iterations} -p seed:={cfg.seed} -p output_dir:={cfg.output_dir}")
+def default_command(cfg) -> str:
+    """The command line that reproduces the run: the main parameters, then every other parameter that
+    differs from its default."""
+    defaults = TUNE_PARAMETERS.defaults()
+    main = ("controller", "population", "iterations", "seed", "output_dir")
+    d = asdict(cfg)
+    names = list(main) + [k for k in d if k in defaults and k not in main and k != "resume" and d[k] != defaults[k]]
+
+    def fmt(v):
+        return "[" + ", ".join(map(str, v)) + "]" if isinstance(v, list) else str(v).lower() if isinstance(v, bool) else v
+
+    return "ros2 run cooa_tuner tune --ros-args " + " ".join(f"-p {k}:={fmt(d[k])}" for k in names)
 
 
-# ----------------------------------------------------------------------------------------------
-# ROS shell
-# ----------------------------------------------------------------------------------------------
+import rclpy  # noqa: E402  (run_tuning above imports without rclpy)
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
 
-def _config_from_node(node) -> TuneConfig:
-    d = TuneConfig()
-    p = {}
-    for key, default in (("controller", d.controller), ("population", d.population), ("iterations", d.iterations),
-                         ("seed", d.seed), ("output_dir", d.output_dir), ("resume", d.resume),
-                         ("scenarios", d.scenarios), ("bounds_file", d.bounds_file),
-                         ("arm_params_file", d.arm_params_file), ("rho", d.rho),
-                         ("leader_selection", d.leader_selection),
-                         ("leader_evaluation", d.leader_evaluation), ("server_wait", d.server_wait),
-                         ("call_timeout", d.call_timeout),
-                         ("record", d.record)):
-        node.declare_parameter(key, default)
-        p[key] = node.get_parameter(key).value
-    p["scenarios"] = list(p["scenarios"])
-    cfg = TuneConfig(**p)
-    cfg.command = "ros2 run cooa_tuner tune --ros-args " + " ".join(
-        f"-p {k}:={v}" for k, v in (("controller", cfg.controller), ("population", cfg.population),
-                                     ("iterations", cfg.iterations), ("seed", cfg.seed),
-                                     ("output_dir", cfg.output_dir)))
-    return cfg
+from manipulator_interfaces.msg import TuningProgress  # noqa: E402
+
+from .batch_client import BatchClient, EvaluationError, Interrupted, NoServers  # noqa: E402
+
+
+class TunerNode(Node):
+    """The tuner: parameters, the episode-server client, the live progress topic, an in-process server
+    on demand. :meth:`run` tunes (blocking, in the calling thread) while an executor thread serves the
+    node's callbacks."""
+
+    def __init__(self, **kwargs):
+        super().__init__("cooa_tuner", **kwargs)
+        values = TUNE_PARAMETERS.declare(self)
+        self.cfg = TuneConfig(**values)
+        self.cfg.command = default_command(self.cfg)
+        self.setup = resolve(self.cfg)
+        try:
+            from .tuning_recording import progress_message
+        except ImportError:  # TODO(merge): the recording package split moves it there
+            from .recording import progress_message
+        self._progress_message = progress_message
+        self.pub = self.create_publisher(TuningProgress, "/tuning/progress", 10)
+        self.client = BatchClient(self, call_timeout=self.cfg.call_timeout, objective=self.setup.request_fields)
+        log = self.get_logger()
+        self.client.on_server_failed = lambda name, k: log.warning(
+            f"{name} did not answer within {self.cfg.call_timeout:.0f} s: its {k} candidates go to the other servers")
+        self.client.on_servers_changed = lambda names: log.info(f"episode servers now: {', '.join(names) or 'none'}")
+        self.local_server = None
+        self._mt_executor = MultiThreadedExecutor(num_threads=4)
+        self._mt_executor.add_node(self)
+        import threading
+
+        self._spin = threading.Thread(target=self._mt_executor.spin, name="tune-executor", daemon=True)
+        self._spin.start()
+
+    def _start_local_server(self):
+        from .episode_server import EpisodeServer
+
+        self.get_logger().info("no episode server answers on this ROS domain: starting one in-process")
+        self.local_server = EpisodeServer(name=f"episode_server_tune_{os.getpid()}")
+        self._mt_executor.add_node(self.local_server)
+        t_end = time.monotonic() + 30.0
+        while self.local_server.service_name not in self.client.live_servers():
+            if time.monotonic() > t_end:
+                raise EvaluationError("the in-process episode server did not come up")
+            if not self.context.ok():
+                raise Interrupted("interrupted while starting the in-process episode server")
+            time.sleep(0.1)
+
+    def evaluate(self, X):
+        try:
+            return self.client.evaluate(self.cfg.controller, X, self.cfg.scenarios)[0]
+        except NoServers:
+            if self.local_server is not None:
+                raise
+            self._start_local_server()
+            return self.client.evaluate(self.cfg.controller, X, self.cfg.scenarios)[0]
+
+    def on_iteration(self, row):
+        try:
+            self.pub.publish(self._progress_message(row, self.cfg.controller, self.cfg.iterations,
+                                                    list(self.setup.space.names)))
+        except Exception:  # noqa: BLE001 - shutting down: the context is gone
+            if self.context.ok():
+                raise
+
+    def run(self) -> dict:
+        servers = self.client.wait_for_servers(self.cfg.server_wait)
+        if servers:
+            self.get_logger().info(f"episode servers: {', '.join(servers)}")
+        result = run_tuning(self.cfg, self.evaluate, log=self.get_logger().info, on_iteration=self.on_iteration,
+                            setup=self.setup)
+        self.get_logger().info(f"done: best training cost {result['best_cost']:.6e} after {result['nfev']} "
+                               f"evaluations in {result['wall_s']:.1f} s -> "
+                               f"{Path(self.cfg.output_dir) / 'best_gains.yaml'}")
+        if self.cfg.record:
+            try:
+                from .tuning_recording import record_tuning_run
+            except ImportError:  # TODO(merge)
+                from .recording import record_tuning_run
+            path = record_tuning_run(self.cfg.output_dir, arm_params_file=self.cfg.arm_params_file)
+            self.get_logger().info(f"recorded the best candidate's episodes and the progress to {path}")
+        return result
+
+    def close(self):
+        """Stop the executor and wait for its thread before the nodes and the context go away."""
+        self._mt_executor.shutdown(timeout_sec=5.0)
+        self._spin.join(timeout=5.0)
+        if self.local_server is not None:
+            self.local_server.destroy_node()
+            self.local_server = None
 
 
 def main(args=None):
-    import threading
-
-    import rclpy
-    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
-    from rclpy.node import Node
-
-    from manipulator_interfaces.msg import TuningProgress
-
-    from . import episode_server
-    from .recording import progress_message
-    from .batch_client import BatchClient, EvaluationError, Interrupted, NoServers
-
-    import signal
-
-    from . import mcap_io
-
-    # SIGTERM closes an open recording cleanly (SIGINT is rclpy's)
-    mcap_io.install_signal_handlers(signals=(signal.SIGTERM,))
     rclpy.init(args=args)
-    node = Node("cooa_tuner")
-    try:
-        cfg = _config_from_node(node)
-        spec = cfg.validate()
-        search_bounds(cfg)
-    except (ValueError, rclpy.exceptions.ParameterException) as exc:
-        print(f"tune: {exc}", file=sys.stderr)
-        node.destroy_node()
-        rclpy.try_shutdown()
-        return 2
-    log = node.get_logger()
-    executor = MultiThreadedExecutor(num_threads=4)
-    executor.add_node(node)
-    spin = threading.Thread(target=executor.spin, daemon=True)
-    spin.start()
-    client = BatchClient(node, call_timeout=cfg.call_timeout)
-    client.on_server_failed = lambda name, k: log.warning(
-        f"{name} did not answer within {cfg.call_timeout:.0f} s: its {k} candidates go to the other servers")
-    local = {"node": None}
-
-    def start_local():
-        log.info("no episode server answers on this ROS domain: starting one in-process")
-        local["node"] = episode_server.make_node(name=f"episode_server_tune_{os.getpid()}")
-        executor.add_node(local["node"])
-        t_end = time.monotonic() + 30.0
-        while local["node"].service_name not in client.live_servers():
-            if time.monotonic() > t_end:
-                raise EvaluationError("the in-process episode server did not come up")
-            time.sleep(0.1)
-
-    servers = client.wait_for_servers(cfg.server_wait)
-    if servers:
-        log.info(f"episode servers: {', '.join(servers)}")
-    client.on_servers_changed = lambda names: log.info(f"episode servers now: {', '.join(names) or 'none'}")
-    pub = node.create_publisher(TuningProgress, "/tuning/progress", 10)
-
-    def evaluate(X):
-        try:
-            return client.evaluate(cfg.controller, X, cfg.scenarios)[0]
-        except NoServers:
-            if local["node"] is not None:
-                raise
-            start_local()
-            return client.evaluate(cfg.controller, X, cfg.scenarios)[0]
-
-    def on_iteration(row):
-        pub.publish(progress_message(row, cfg.controller, cfg.iterations, spec.full_names()))
-
+    node = None
     rc = 0
     try:
-        result = run_tuning(cfg, evaluate, log=log.info, on_iteration=on_iteration)
-        log.info(f"done: best training cost {result['best_cost']:.6e} after {result['nfev']} evaluations "
-                 f"in {result['wall_s']:.1f} s -> {Path(cfg.output_dir) / 'best_gains.yaml'}")
-        if cfg.record:
-            from .recording import record_tuning_run
-
-            path = record_tuning_run(cfg.output_dir, arm_params_file=cfg.arm_params_file)
-            log.info(f"recorded the best candidate's episodes and the progress to {path}")
+        node = TunerNode()
+        node.run()
+    except ConfigError as exc:
+        print(f"tune: {exc}", file=sys.stderr)
+        rc = 2
     except (KeyboardInterrupt, ExternalShutdownException, Interrupted):
-        log.info("interrupted: the checkpoint of the last finished iteration is kept; resume with -p resume:=true")
-        rc = 130
+        if node is not None:
+            node.get_logger().info("interrupted: the checkpoint of the last finished iteration is kept; "
+                                   "resume with -p resume:=true")
     except (EvaluationError, ValueError) as exc:
-        log.error(str(exc))
+        if node is not None:
+            node.get_logger().error(str(exc))
+        else:
+            print(f"tune: {exc}", file=sys.stderr)
         rc = 1
     finally:
-        # stop the executor and wait for its thread before the nodes and the context go away
-        executor.shutdown(timeout_sec=5.0)
-        spin.join(timeout=5.0)
-        if local["node"] is not None:
-            local["node"].destroy_node()
-        node.destroy_node()
+        if node is not None:
+            node.close()
+            node.destroy_node()
         rclpy.try_shutdown()
     return rc
 

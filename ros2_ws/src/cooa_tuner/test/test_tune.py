@@ -43,10 +43,14 @@ def test_uninterrupted_run_writes_everything(reference_run):
     assert hist.shape == (ITERS, 3)
     assert np.all(np.diff(hist[:, 1]) <= 0)         # best cost never increases
     assert hist[-1, 1] == pytest.approx(res["best_cost"], rel=1e-12)
-    gains = yaml.safe_load((out / "best_gains.yaml").read_text())
-    assert gains["controller"] == "pid"
+    from nn_pid_controller.gains import load_gains
+
+    gains = load_gains(out / "best_gains.yaml")
+    assert gains.controller == "pid" and gains.vector.tolist() == res["x"]
+    assert gains.metadata["header"]["seed"] == 7
     cfg = yaml.safe_load((out / "config.yaml").read_text())
-    assert cfg["seed"] == 7 and cfg["population"] == POP
+    assert cfg["seed"] == 7 and cfg["population"] == POP and cfg["config_digest"] == res["config_digest"]
+    assert res["parameter_names"][0] == "joint1.p" and len(res["bound_hits"]["arbitrary"]) == res["bound_hits"]["n_arbitrary"]
     assert "ETA" in log and "evals/s" in log
 
 
@@ -129,7 +133,7 @@ def test_a_killed_server_is_detected_and_its_work_moves(reference_run, tmp_path)
 def test_bad_tune_parameters_refused(tmp_path):
     p = subprocess.run(tune_cmd(tmp_path, ["-p", "controller:=pd_plus"]), capture_output=True, text=True,
                        timeout=60)
-    assert p.returncode == 2 and "unknown controller 'pd_plus'" in p.stderr
+    assert p.returncode == 2 and "'controller'" in p.stderr and "'pd_plus'" in p.stderr and "nn_pipd" in p.stderr
     p = subprocess.run(tune_cmd(tmp_path, ["-p", "population:=1"]), capture_output=True, text=True, timeout=60)
     assert p.returncode == 2 and "population" in p.stderr
 
@@ -154,12 +158,12 @@ def test_episode_service_refuses_bad_requests():
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    from cooa_tuner.episode_server import make_node
+    from cooa_tuner.episode_server import EpisodeServer
     from manipulator_interfaces.srv import EvaluateBatch
 
     rclpy.init()
     try:
-        server = make_node(name=f"episode_server_badreq_{os.getpid()}")
+        server = EpisodeServer(name=f"episode_server_badreq_{os.getpid()}")
         client_node = rclpy.create_node(f"badreq_client_{os.getpid()}")
         ex = SingleThreadedExecutor()
         ex.add_node(server)
@@ -167,9 +171,10 @@ def test_episode_service_refuses_bad_requests():
         cli = client_node.create_client(EvaluateBatch, server.service_name)
         assert cli.wait_for_service(10.0)
 
-        def call(controller, n, params, scenarios):
+        def call(controller, n, params, scenarios, **extra):
+            extra.setdefault("rho", float("nan"))
             req = EvaluateBatch.Request(controller=controller, num_candidates=n, parameters=params,
-                                        scenarios=scenarios)
+                                        scenarios=scenarios, **extra)
             fut = cli.call_async(req)
             ex.spin_until_future_complete(fut, timeout_sec=60)
             return fut.result()
@@ -183,9 +188,17 @@ def test_episode_service_refuses_bad_requests():
                              (("pid", 2, good, ["train_ic1"]), "need 24 values"),
                              (("pid", 1, [float("nan")] + good[1:], ["train_ic1"]), "finite"),
                              (("pid", 1, good, ["no_such"]), "unknown scenario"),
-                             (("pid", 1, good, []), "no scenarios")):
+                             (("pid", 1, good, []), "no scenario")):
             r = call(*args)
             assert not r.success and needle in r.message, (args, r.message)
+        for extra, needle in (({"scenarios_yaml": "scenarios: {a: [1"}, "not valid YAML"),
+                              ({"scenarios_yaml": "scenarios:\n  other: {initial_position: [0, 0, 0]}\n"},
+                               "not defined in scenarios_yaml"),
+                              ({"arm_nominal": [0.1, 0.1]}, "arm_nominal"),
+                              ({"arm_nominal": [0.1, -0.1, 0.1, 0.8, 0.4, 0.2, 9.81]}, "masses[1]"),
+                              ({"rho": -1.0}, "rho"), ({"derivative_start": "kick"}, "derivative_start")):
+            r = call("pid", 1, good, ["train_ic1"], **extra)
+            assert not r.success and needle in r.message, (extra, r.message)
         # still serving after the bad requests
         assert call("pid", 1, good, ["train_ic2"]).success
     finally:
@@ -209,5 +222,43 @@ def test_signal_ends_tune_promptly_and_keeps_the_checkpoint(tmp_path, sig):
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
-    assert rc != 0
+    out_text = proc.stdout.read()
+    assert rc == 0, out_text[-2000:]            # an interrupted run is not an error (as rosbag2)
+    assert "Traceback" not in out_text
+    assert "resume with -p resume:=true" in out_text
     assert (out / "checkpoint.pkl").is_file() and not (out / "result.json").exists()
+
+
+@pytest.mark.parametrize("change, field", [
+    (["-p", "rho:=2e-8"], "objective.rho"),
+    (["-p", "scenarios:=[train_ic1]"], "objective.scenarios"),
+    (["-p", "derivative_start:=zero"], "objective.derivative_start"),
+    (["-p", "reflection:=center"], "cooa.reflection"),
+    (["-p", "seed:=8"], "seed"),
+    ("bounds", "search_space.bounds.joint1.p"),
+    ("arm", "objective.arm_nominal"),
+    ("scenarios_file", "objective.scenarios.train_ic1.trajectory"),
+])
+def test_resume_refuses_another_configuration_naming_the_field(reference_run, tmp_path, change, field):
+    """Anything that defines the objective or the search differs: resume refuses, naming it."""
+    ref_out, _, _ = reference_run
+    out = tmp_path / "resumed"
+    out.mkdir()
+    (out / "checkpoint.pkl").write_bytes((ref_out / "checkpoint.pkl").read_bytes())
+    if change == "bounds":
+        f = tmp_path / "b.yaml"
+        f.write_text("p: [0.0, 3000.0]\n")
+        change = ["-p", f"bounds_file:={f}"]
+    elif change == "arm":
+        f = tmp_path / "arm.yaml"
+        f.write_text("masses: [0.1, 0.1, 0.2]\nlengths: [0.8, 0.4, 0.2]\n")
+        change = ["-p", f"arm_params_file:={f}"]
+    elif change == "scenarios_file":
+        f = tmp_path / "sc.yaml"
+        f.write_text("scenarios:\n  train_ic1: {initial_position: [-0.15, -0.85, -1.15], trajectory: smooth}\n"
+                     "  train_ic2: {initial_position: [0.15, -0.55, -0.85]}\n")
+        change = ["-p", f"scenarios_file:={f}"]
+    p = subprocess.run(tune_cmd(out, ["-p", "resume:=true", *change]), capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stdout[-2000:] + p.stderr[-2000:]
+    assert "belongs to another configuration" in p.stderr and f"'{field}" in p.stderr, p.stderr
+    assert not (out / "result.json").exists()

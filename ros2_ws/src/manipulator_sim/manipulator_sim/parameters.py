@@ -70,7 +70,7 @@ class Param:
         if self.type not in TYPES:
             raise ValueError(f"parameter '{self.name}': unknown type '{self.type}' (known: {', '.join(TYPES)})")
         if self.default is not None:
-            self.coerce(self.default)  # the table's own default must be valid
+            self.coerce(self.default, run_check=False)  # the table's own default must be well typed
 
     # -- validation (no rclpy) -----------------------------------------------------------------
     def constraints_text(self) -> str:
@@ -87,9 +87,10 @@ class Param:
             parts.append(self.constraints)
         return "; ".join(parts)
 
-    def coerce(self, value):
+    def coerce(self, value, run_check: bool = True):
         """The value in this parameter's type (integers accepted for doubles), validated; raises
-        :class:`ConfigError` naming the parameter."""
+        :class:`ConfigError` naming the parameter. (A default may fail ``check``: a required
+        parameter's empty default is refused when the node starts.)"""
         t = self.type
         try:
             if t == "bool":
@@ -128,7 +129,7 @@ class Param:
                     if x not in self.choices:
                         raise ConfigError(self.name, f"must be one of {', '.join(map(str, self.choices))}; "
                                                      f"got {x!r}")
-            if self.check is not None:
+            if self.check is not None and run_check:
                 self.check(v)
         except ConfigError:
             raise
@@ -242,15 +243,17 @@ class ParameterTable:
 
     # -- rclpy ---------------------------------------------------------------------------------
     def declare(self, node, on_change: Optional[Callable[[dict], Optional[str]]] = None,
-                unknown: str = "warn", extra_check: Optional[Callable[[dict], None]] = None) -> dict:
+                unknown: str = "warn", extra_check: Optional[Callable[[dict], None]] = None,
+                scope: Optional[Callable[[str], bool]] = None) -> dict:
         """Validate the node's overrides, declare every parameter, install the set-parameter guards.
 
         ``on_change(changes)`` gets ``{name: value}`` of accepted run-time changes of non-read-only
         parameters (already validated) *before* they are stored; it may return a reason string to
         refuse them (the change is then not made). ``extra_check(values)`` validates the whole set
         of start values (cross-parameter rules) and raises :class:`ConfigError`. ``unknown``: what to
-        do with an override that no entry declares: ``"warn"`` (log it) or ``"error"``.
-        Returns the start values ``{name: value}``.
+        do with an override that no entry declares: ``"warn"`` (log it) or ``"error"``; ``scope(name)``
+        limits that check to the overrides this table answers for (a node with two tables, e.g. the
+        controller's fixed parameters and its ``gains.*``). Returns the start values ``{name: value}``.
         """
         from rclpy.parameter import Parameter
 
@@ -258,14 +261,13 @@ class ParameterTable:
         values = {}
         for p in self:
             if p.name in overrides:
-                ov = overrides[p.name]
-                values[p.name] = p.coerce(ov.value)
+                values[p.name] = p.coerce(overrides[p.name].value)
             else:
-                values[p.name] = p.default
+                values[p.name] = None if p.default is None else p.coerce(p.default)
         if extra_check is not None:
             extra_check(values)
         strays = sorted(n for n in overrides if n not in self.params and n not in _ROS_OWN
-                        and not n.startswith("qos_overrides."))
+                        and not n.startswith("qos_overrides.") and (scope is None or scope(n)))
         if strays:
             msg = f"unknown parameter(s) {', '.join(strays)} (known: {', '.join(self.params)})"
             if unknown == "error":

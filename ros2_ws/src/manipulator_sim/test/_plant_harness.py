@@ -93,11 +93,12 @@ def stamp_ns(stamp) -> int:
 
 
 class PlantClient:
-    """A controller-side node: publishes joint_torques, records joint_states and plant/timing,
-    calls reset_arm. ``responder(msg) -> tau or None`` answers every new JointState from inside the
-    subscription callback (the fastest round trip), tagging the command with the state's stamp."""
+    """A controller-side node: publishes joint_torques (plain) and joint_torques_stamped, records
+    joint_states and plant/timing, calls reset_arm. ``responder(msg) -> tau or None`` answers every new
+    JointState from inside the subscription callback (the fastest round trip), as a stamped command
+    with the state's stamp (``stamped=False``: a plain-only client, answering with plain commands)."""
 
-    def __init__(self, name: str = "plant_test_client"):
+    def __init__(self, name: str = "plant_test_client", stamped: bool = True):
         import rclpy
         from rclpy.experimental import EventsExecutor
         from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -113,6 +114,9 @@ class PlantClient:
         self.node = rclpy.create_node(name, context=self.ctx)
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.node.create_publisher(Float64MultiArray, "joint_torques", qos)
+        self.stamped = stamped
+        self.pub_stamped = (self.node.create_publisher(JointState, "joint_torques_stamped", qos)
+                            if stamped else None)
         self.states = []       # (stamp_ns, position, velocity, effort) in arrival order
         self.timing = []
         self.responder = None
@@ -143,7 +147,7 @@ class PlantClient:
                 return
             self.sent[t] = tau
             self._last_answered = t
-        self.send(tau, msg.header.stamp)
+        self.send(tau, msg.header.stamp if self.stamped else None)
 
     def spin_for(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -170,18 +174,22 @@ class PlantClient:
         return next(m for m in self.timing[n0:] if predicate(m)) if ok else None
 
     # -- sending -------------------------------------------------------------------------------
-    def send(self, tau, stamp=None, label=None) -> None:
-        from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+    def send(self, tau, stamp=None, names=None) -> None:
+        """A plain Float64MultiArray (``stamp`` None) or a stamped JointState command (any length, so
+        bad commands can be sent too)."""
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Float64MultiArray
 
-        from manipulator_sim.plant_node import command_tag
-
-        msg = Float64MultiArray()
-        msg.data = array.array("d", [float(v) for v in tau])
-        if label is None and stamp is not None:
-            label = command_tag(stamp.sec, stamp.nanosec)
-        if label is not None:
-            msg.layout.dim = [MultiArrayDimension(label=label, size=len(msg.data), stride=len(msg.data))]
-        self.pub.publish(msg)
+        if stamp is None:
+            msg = Float64MultiArray()
+            msg.data = array.array("d", [float(v) for v in tau])
+            self.pub.publish(msg)
+            return
+        msg = JointState()
+        msg.header.stamp = stamp
+        msg.name = list(names) if names is not None else ["joint1", "joint2", "joint3"][:len(tau)]
+        msg.effort = array.array("d", [float(v) for v in tau])
+        self.pub_stamped.publish(msg)
 
     def reset(self, position, velocity=(), timeout: float = 10.0):
         if not self.reset_client.wait_for_service(timeout_sec=timeout):

@@ -24,8 +24,10 @@ H.setup_environment()
 
 from manipulator_sim.dynamics import ArmParams, ThreeLinkArm, plant_step  # noqa: E402
 from manipulator_sim.markers import arm_markers, joint_positions  # noqa: E402
-from manipulator_sim.plant_node import (ConfigError, check_command, command_tag,  # noqa: E402
-                                        parse_config, step_stamp_ns)
+from manipulator_sim.lockstep import (IGNORED, STALE, TAKEN, CommandMatcher, check_torques,  # noqa: E402
+                                      read_stamped, step_stamp_ns)
+from manipulator_sim.parameters import ConfigError  # noqa: E402
+from manipulator_sim.plant_config import PLANT_PARAMETERS, parse_config  # noqa: E402
 from manipulator_sim.scenarios import Disturbance  # noqa: E402
 
 pytestmark = pytest.mark.timeout(120)
@@ -174,12 +176,47 @@ def test_parse_config_defaults_and_steps():
     assert cfg.arm_params.masses[2] == pytest.approx(0.11)
 
 
-def test_check_command_and_tag():
-    assert check_command([1.0, 2.0, 3.0]) == (1.0, 2.0, 3.0)
+def test_check_torques_and_stamped_commands():
+    assert check_torques([1.0, 2.0, 3.0]) == (1.0, 2.0, 3.0)
     for bad in ([], [1.0, 2.0], [1.0, 2.0, 3.0, 4.0], [math.nan, 0, 0], [0, math.inf, 0], [0, 0, -math.inf]):
-        assert isinstance(check_command(bad), str)
-    assert command_tag(3, 5_000_000) == "stamp:3.005000000"
+        assert isinstance(check_torques(bad), str)
     assert step_stamp_ns(1234, 1000.0) == 1234 * MS
+    from builtin_interfaces.msg import Time
+    from sensor_msgs.msg import JointState
+
+    m = JointState()
+    m.header.stamp = Time(sec=3, nanosec=5_000_000)
+    m.name, m.effort = ["joint3", "joint1", "joint2"], [3.0, 1.0, 2.0]   # any order: reordered
+    assert read_stamped(m) == (3_005_000_000, (1.0, 2.0, 3.0))
+    m.name = ["joint3", "joint1", "elbow"]
+    assert "joint names" in read_stamped(m)[1]
+    m.name, m.effort = [], [1.0, math.nan, 0.0]
+    assert "non-finite" in read_stamped(m)[1]
+
+
+def test_command_matcher_rules():
+    m = CommandMatcher()
+    assert m.offer_plain() == IGNORED                     # not waiting
+    m.wait_for(5 * MS)
+    assert m.offer_stamped(4 * MS) == STALE               # another step's stamp
+    assert m.offer_stamped(5 * MS) == TAKEN
+    assert m.offer_stamped(5 * MS) == IGNORED             # one command per step
+    m.wait_for(6 * MS)
+    assert m.offer_plain() == IGNORED                     # stamped commands are in use
+    fresh = CommandMatcher()
+    fresh.wait_for(0)
+    assert fresh.offer_plain(stamped_publishers=1) == IGNORED   # a stamped publisher is matched
+    assert fresh.offer_plain(stamped_publishers=0) == TAKEN     # a plain-only client
+    assert fresh.offer_plain() == IGNORED
+    assert (m.taken, m.stale, m.ignored) == (1, 1, 3)
+
+
+def test_parameter_table_is_complete_and_described():
+    names = PLANT_PARAMETERS.names()
+    assert len(names) == len(set(names)) == 18
+    assert all(p.description for p in PLANT_PARAMETERS)
+    changeable = {p.name for p in PLANT_PARAMETERS if not p.read_only}
+    assert changeable == {"torque_limit", "max_velocity"}
 
 
 def test_arm_markers_structure():
@@ -265,8 +302,10 @@ def test_bad_commands_are_rejected(lockstep_plant, client):
     bad = [[math.nan, 0.0, 0.0], [0.0, math.inf, 0.0], [0.0, 0.0, -math.inf], [1.0, 2.0], [], [1.0, 2.0, 3.0, 4.0]]
     for i, tau in enumerate(bad):
         client.send(tau, stamp0 if i % 2 else None)
-    # a valid command with the tag of another step: stale, ignored (not counted as rejected)
-    client.send([0.5, 0.5, 0.5], label=command_tag(0, 7 * MS))
+    # a valid command with the stamp of another step: stale, ignored (not counted as rejected)
+    client.send([0.5, 0.5, 0.5], Time(sec=0, nanosec=7 * MS))
+    # a valid plain command: ignored, this client uses stamped commands
+    client.send([0.5, 0.5, 0.5])
     client.spin_for(0.4)
     assert all(s[0] == 0 for s in client.states[n0:]), "a bad or stale command advanced the plant"
     t = client.wait_for_timing(lambda m: m.rejected_commands >= r0 + len(bad), timeout=3.0)
@@ -275,10 +314,10 @@ def test_bad_commands_are_rejected(lockstep_plant, client):
     assert client.timing[-1].rejected_commands == r0 + len(bad)
     assert "rejected torque command" in lockstep_plant.stderr()
 
-    # the state is unaffected: the next valid (untagged) command steps from q0 as plant_step does
+    # the state is unaffected: the next valid command for step 0 steps from q0 as plant_step does
     tau = np.array([0.1, 0.0, -0.1])
     n1 = len(client.states)
-    client.send(tau)
+    client.send(tau, stamp0)
     assert client.spin_until(lambda: any(s[0] == MS for s in client.states[n1:]), 3.0)
     got = next(s for s in client.states[n1:] if s[0] == MS)
     exp = replay([*q0, 0, 0, 0], {0: tau}, 1)[1]
@@ -301,9 +340,11 @@ def test_reset_service(lockstep_plant, client):
         res = client.reset(pos, vel)
         assert not res.success and word in res.message, res.message
     # the refused resets changed nothing: one command steps from (p, v)
+    from builtin_interfaces.msg import Time
+
     tau = np.array([0.0, 0.2, 0.0])
     n1 = len(client.states)
-    client.send(tau)
+    client.send(tau, Time())
     assert client.spin_until(lambda: any(s[0] == MS for s in client.states[n1:]), 3.0)
     got = next(s for s in client.states[n1:] if s[0] == MS)
     exp = replay([*p, *v], {0: tau}, 1)[1]
@@ -330,10 +371,31 @@ def test_divergence_stops_the_episode_and_reset_restarts(lockstep_plant, client)
     assert "max_velocity" in err and "reset_arm" in err
     assert lockstep_plant.returncode is None, "the plant exited instead of staying up"
     # reset starts a new episode
+    from builtin_interfaces.msg import Time
+
     start_episode(client, [0.0, -0.7, -1.0])
     n2 = len(client.states)
-    client.send([0.0, 0.0, 0.0])
+    client.send([0.0, 0.0, 0.0], Time())
     assert client.spin_until(lambda: any(s[0] == MS for s in client.states[n2:]), 3.0)
+
+
+def test_lockstep_plain_only_client_steps_once_per_command(log_dir):
+    """A client that never sends stamped commands (a plain ros2_control-style commander answering
+    every state exactly once) drives the lockstep plant too, with the same states as plant_step."""
+    p = H.PlantProcess({"mode": "lockstep", "rate_hz": RATE, "lockstep_resend_s": 10.0,
+                        "marker_rate_hz": 0.0}, log_dir, "plain_only")
+    c = H.PlantClient("plain_only_client", stamped=False)
+    try:
+        assert c.wait_for_state(0, timeout=30) is not None, p.stderr()
+        q0 = [0.0, -0.7, -1.0]
+        states, sent, _ = run_lockstep(c, 300, policy(q0))
+        assert sorted(states) == list(range(301)) and sorted(sent) == list(range(300))
+        ref = replay([*q0, 0.0, 0.0, 0.0], sent, 300)
+        for k in range(1, 301):
+            assert all(np.array_equal(a, b) for a, b in zip(states[k], ref[k])), f"step {k}"
+    finally:
+        c.close()
+        assert p.stop() == 0
 
 
 def test_lockstep_sigint_exits_cleanly(lockstep_plant):

@@ -1,0 +1,128 @@
+"""The plant node's parameters (one table) and the validated configuration built from them.
+
+:data:`PLANT_PARAMETERS` declares every parameter once (type, default, description, range, whether it
+may change while the node runs); :func:`parse_config` turns values into a :class:`PlantConfig`,
+raising :class:`~manipulator_sim.parameters.ConfigError` naming the first invalid parameter. No rclpy.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .dynamics import DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, ArmParams
+from .parameters import ConfigError, Param, ParameterTable
+from .scenarios import Disturbance
+
+MODES = ("realtime", "lockstep")
+
+
+def _non_empty(value: str) -> None:
+    if not value:
+        raise ValueError("must be a non-empty string")
+
+
+def _arm_file(path: str) -> None:
+    if path:
+        ArmParams.from_yaml(path)  # raises ValueError naming the file and the field
+
+
+PLANT_PARAMETERS = ParameterTable([
+    Param("mode", "string", "realtime", "realtime: step at rate_hz against the wall clock; lockstep: one "
+          "step per torque command, simulated time on /clock", choices=MODES),
+    Param("rate_hz", "double", 1000.0, "step rate (Hz); the integration step is h = 1 / rate_hz",
+          range=(0.0, 100000.0), exclusive_low=True),
+    Param("initial_position", "double_array", [0.0, -0.7, -1.0], "joint angles at t = 0 and after a "
+          "reset without position (rad)", length=3),
+    Param("arm_params_file", "string", "", "YAML file with masses, lengths, gravity ('' = the defaults: "
+          "0.1 kg each; 0.8, 0.4, 0.2 m; 9.81 m/s^2)", check=_arm_file),
+    Param("torque_limit", "double", DEFAULT_TORQUE_LIMIT, "commands are saturated at +/- this (N m)",
+          read_only=False, range=(0.0, math.inf), exclusive_low=True),
+    Param("disturbance", "string", "none", "external torque on every joint: none, or paper = sin(100 t) "
+          "N m for 2 <= t <= 6 s", choices=("none", "paper")),
+    Param("payload_scale", "double", 1.0, "factor on the link-3 (end) mass of the plant only (the "
+          "paper's +10 % test: 1.1)", range=(0.0, math.inf), exclusive_low=True),
+    Param("max_velocity", "double", DEFAULT_MAX_VELOCITY, "an episode whose |joint velocity| exceeds "
+          "this (rad/s) has diverged: stepping stops", read_only=False, range=(0.0, math.inf),
+          exclusive_low=True),
+    Param("duration", "double", 0.0, "stop stepping after this simulated time (s); 0 = unlimited",
+          range=(0.0, math.inf)),
+    Param("marker_rate_hz", "double", 30.0, "rate of /arm_markers (Hz); 0 = off", range=(0.0, math.inf)),
+    Param("marker_path_length", "integer", 200, "end-effector positions kept in the path marker",
+          range=(0, 100000)),
+    Param("frame_id", "string", "world", "frame of the markers and of the URDF's base",
+          check=_non_empty),
+    Param("lockstep_resend_s", "double", 0.2, "lockstep: publish the current state again when no "
+          "command came within this time (s)", range=(0.0, math.inf), exclusive_low=True),
+    Param("timing_period_s", "double", 1.0, "period of /plant/timing and /diagnostics (s)",
+          range=(0.0, math.inf), exclusive_low=True),
+    Param("diagnostics", "bool", True, "publish the step loop's status on /diagnostics"),
+    Param("robot_description", "bool", True, "publish the arm's URDF once on /robot_description "
+          "(transient local)"),
+    Param("exit_on_done", "bool", False, "exit when the episode ends (code 0) or diverges (code 1) "
+          "instead of waiting for reset_arm"),
+    Param("rt_priority", "integer", 50, "SCHED_FIFO priority of the realtime step thread, 0 = normal "
+          "scheduling (refused without the privilege: a warning, normal scheduling)", range=(0, 99)),
+])
+
+
+@dataclass
+class PlantConfig:
+    mode: str
+    rate_hz: float
+    h: float
+    initial_state: np.ndarray
+    arm_params: ArmParams
+    arm: np.ndarray
+    torque_limit: float
+    disturbance: np.ndarray
+    disturbance_name: str
+    payload_scale: float
+    max_velocity: float
+    duration: float
+    n_steps: int            # 0 = unlimited
+    marker_rate_hz: float
+    marker_every: int       # steps between marker arrays (0 = off)
+    marker_path_length: int
+    frame_id: str
+    lockstep_resend_s: float
+    timing_period_s: float
+    diagnostics: bool
+    robot_description: bool
+    exit_on_done: bool
+    rt_priority: int
+
+
+def parse_config(values: dict | None = None) -> PlantConfig:
+    """Validate parameter values (defaults for the missing ones) into a :class:`PlantConfig`; raises
+    :class:`ConfigError` naming the first invalid parameter."""
+    v = PLANT_PARAMETERS.validate(values)
+    arm_params = ArmParams.from_yaml(v["arm_params_file"]) if v["arm_params_file"] else ArmParams()
+    try:
+        arm_params = arm_params.with_payload_scale(v["payload_scale"])
+    except ValueError as exc:
+        raise ConfigError("payload_scale", str(exc)) from None
+    rate_hz, duration = v["rate_hz"], v["duration"]
+    n_steps = max(1, int(math.ceil(duration * rate_hz - 1e-9))) if duration > 0 else 0
+    marker_every = max(1, int(round(rate_hz / v["marker_rate_hz"]))) if v["marker_rate_hz"] > 0 else 0
+    return PlantConfig(
+        mode=v["mode"], rate_hz=rate_hz, h=1.0 / rate_hz,
+        initial_state=np.concatenate([np.asarray(v["initial_position"], dtype=np.float64), np.zeros(3)]),
+        arm_params=arm_params, arm=arm_params.as_array(), torque_limit=v["torque_limit"],
+        disturbance=Disturbance.from_value(v["disturbance"]).as_array(), disturbance_name=v["disturbance"],
+        payload_scale=v["payload_scale"], max_velocity=v["max_velocity"], duration=duration,
+        n_steps=n_steps, marker_rate_hz=v["marker_rate_hz"], marker_every=marker_every,
+        marker_path_length=v["marker_path_length"], frame_id=v["frame_id"],
+        lockstep_resend_s=v["lockstep_resend_s"], timing_period_s=v["timing_period_s"],
+        diagnostics=v["diagnostics"], robot_description=v["robot_description"],
+        exit_on_done=v["exit_on_done"], rt_priority=v["rt_priority"])
+
+
+def with_changes(cfg: PlantConfig, changes: dict) -> PlantConfig:
+    """``cfg`` with run-time changes of the changeable parameters (already validated)."""
+    allowed = {p.name for p in PLANT_PARAMETERS if not p.read_only}
+    unknown = set(changes) - allowed
+    if unknown:
+        raise ConfigError(sorted(unknown)[0], "cannot change while the plant runs")
+    return replace(cfg, **changes)
