@@ -46,13 +46,31 @@ class BatchClient:
         self._dead = {}
         self.on_server_failed = None   # callback(name, n_candidates) when a server does not answer
         self._clients = {}
+        self._in_flight = []          # (client, future) of the batch being evaluated
         self.last_servers = None
         self.on_servers_changed = None  # callback(list of names) when the set changes between batches
+
+    def cancel_in_flight(self) -> None:
+        """Forget the requests of an interrupted batch (before the node and its executor go away, so
+        no late reply lands on a destroyed client)."""
+        for cli, fut in self._in_flight:
+            try:
+                cli.remove_pending_request(fut)
+            except Exception:  # noqa: BLE001 - already answered or the client is gone
+                pass
+            fut.cancel()
+        self._in_flight.clear()
 
     def discover(self) -> list:
         """Names of the episode services currently visible."""
         names = []
-        for name, types in self.node.get_service_names_and_types():
+        try:
+            graph = self.node.get_service_names_and_types()
+        except Exception:  # noqa: BLE001 - RCLError once the context is shut down (SIGTERM)
+            if not self.node.context.ok():
+                raise Interrupted("the ROS context was shut down (interrupted)") from None
+            raise
+        for name, types in graph:
             if SERVICE_TYPE in types:
                 names.append(name)
         return sorted(names)
@@ -141,6 +159,7 @@ class BatchClient:
                 fut = self._client(srv).call_async(req)
                 fut.add_done_callback(_done)
                 futures.append((srv, idx, fut))
+                self._in_flight.append((self._client(srv), fut))
             deadline = time.monotonic() + self.call_timeout
             while not done.wait(0.1):
                 if not self.node.context.ok():
@@ -169,6 +188,7 @@ class BatchClient:
                 costs[idx] = np.asarray(resp.costs, dtype=np.float64)
                 for r, i in enumerate(idx):
                     episodes[i] = resp.episodes[r * m:(r + 1) * m]
+            self._in_flight.clear()
             todo = np.concatenate(retry) if retry else np.arange(0)
             servers = None  # a retry goes to whoever is still alive
         return costs, episodes, used

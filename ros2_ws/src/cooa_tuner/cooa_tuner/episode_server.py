@@ -196,11 +196,24 @@ class EpisodeServer(Node):
         arm = ArmParams.from_yaml(p["arm_params_file"]) if p["arm_params_file"] else ArmParams()
         self.evaluator = BatchEvaluator(arm, p["scenarios_file"] or None, p["rho"], p["threads"] or None)
         self.requests = 0
+        self._busy = threading.Lock()
         self.srv = self.create_service(EvaluateBatch, "~/evaluate_batch", self.on_request)
         self.service_name = self.get_fully_qualified_name().rstrip("/") + "/evaluate_batch"
         self.get_logger().info(f"serving {self.service_name}")
 
+    def wait_idle(self, timeout: float = 10.0) -> bool:
+        """Wait until no request is being evaluated (before destroying a server that an executor thread
+        may still be serving: its reply would land on a destroyed service)."""
+        if self._busy.acquire(timeout=timeout):
+            self._busy.release()
+            return True
+        return False
+
     def on_request(self, request, response):
+        with self._busy:
+            return self._on_request(request, response)
+
+    def _on_request(self, request, response):
         self.requests += 1
         try:
             eng, res, tr = self.evaluator.evaluate(

@@ -396,7 +396,8 @@ class TunerNode(Node):
         from .episode_server import EpisodeServer
 
         self.get_logger().info("no episode server answers on this ROS domain: starting one in-process")
-        self.local_server = EpisodeServer(name=f"episode_server_tune_{os.getpid()}")
+        # its own parameters only: tune's -p arguments are not the server's
+        self.local_server = EpisodeServer(name=f"episode_server_tune_{os.getpid()}", use_global_arguments=False)
         self._mt_executor.add_node(self.local_server)
         t_end = time.monotonic() + 30.0
         while self.local_server.service_name not in self.client.live_servers():
@@ -443,8 +444,21 @@ class TunerNode(Node):
 
     def close(self):
         """Stop the executor and wait for its thread before the nodes and the context go away."""
+        self.client.cancel_in_flight()
         self._mt_executor.shutdown(timeout_sec=5.0)
         self._spin.join(timeout=5.0)
+        if self.local_server is not None:
+            self.local_server.wait_idle(timeout=10.0)
+        # Executor.shutdown in Jazzy's rclpy does not wait for running callbacks (it tests its own
+        # flag after setting it): wait for the work still in flight (the server's reply) ourselves
+        tracker = getattr(self._mt_executor, "_work_tracker", None)
+        if tracker is not None:
+            tracker.wait(5.0)
+        # a reply that could not be sent because the signal shut the context down: nothing to report
+        # (unfetched, rclpy would print it as "exception was never retrieved" at exit)
+        for fut in list(getattr(self._mt_executor, "_futures", ())):
+            if fut.done():
+                fut.exception()
         if self.local_server is not None:
             self.local_server.destroy_node()
             self.local_server = None
@@ -461,9 +475,9 @@ def main(args=None):
         print(f"tune: {exc}", file=sys.stderr)
         rc = 2
     except (KeyboardInterrupt, ExternalShutdownException, Interrupted):
-        if node is not None:
-            node.get_logger().info("interrupted: the checkpoint of the last finished iteration is kept; "
-                                   "resume with -p resume:=true")
+        # the signal shut the context down: no ROS logging (rosout) any more
+        print("[INFO] [cooa_tuner]: interrupted: the checkpoint of the last finished iteration is kept; "
+              "resume with -p resume:=true", file=sys.stderr, flush=True)
     except (EvaluationError, ValueError) as exc:
         if node is not None:
             node.get_logger().error(str(exc))

@@ -283,19 +283,29 @@ class ParameterTable:
                 values[p.name] = [] if p.type.endswith("_array") else None
             else:
                 node.declare_parameter(p.name, v, p.descriptor(), ignore_override=True)
-        table = self
 
-        def pre_set(params):
-            # an integer for a double parameter is that double (as at start)
-            out = []
-            for prm in params:
-                spec = table.params.get(prm.name)
-                if spec is not None and spec.type == "double" and prm.type_ == Parameter.Type.INTEGER:
-                    prm = Parameter(prm.name, Parameter.Type.DOUBLE, float(prm.value))
-                elif spec is not None and spec.type == "double_array" and prm.type_ == Parameter.Type.INTEGER_ARRAY:
-                    prm = Parameter(prm.name, Parameter.Type.DOUBLE_ARRAY, [float(x) for x in prm.value])
-                out.append(prm)
-            return out
+        # one pre-set hook per node for all its tables (rclpy concatenates the lists that several
+        # pre-set callbacks return, which would set every parameter twice)
+        tables = getattr(node, "_parameter_tables", None)
+        if tables is None:
+            tables = node._parameter_tables = []
+
+            def pre_set(params):
+                # an integer for a double parameter is that double (as at start)
+                out = []
+                for prm in params:
+                    spec = next((t.params[prm.name] for t in tables if prm.name in t.params), None)
+                    if spec is not None and spec.type == "double" and prm.type_ == Parameter.Type.INTEGER:
+                        prm = Parameter(prm.name, Parameter.Type.DOUBLE, float(prm.value))
+                    elif (spec is not None and spec.type == "double_array"
+                          and prm.type_ == Parameter.Type.INTEGER_ARRAY):
+                        prm = Parameter(prm.name, Parameter.Type.DOUBLE_ARRAY, [float(x) for x in prm.value])
+                    out.append(prm)
+                return out
+
+            node.add_pre_set_parameters_callback(pre_set)
+        tables.append(self)
+        table = self
 
         def on_set(params):
             from rcl_interfaces.msg import SetParametersResult
@@ -317,6 +327,5 @@ class ParameterTable:
                     return SetParametersResult(successful=False, reason=why)
             return SetParametersResult(successful=True)
 
-        node.add_pre_set_parameters_callback(pre_set)
         node.add_on_set_parameters_callback(on_set)
         return values

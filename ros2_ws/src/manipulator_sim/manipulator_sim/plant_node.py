@@ -58,6 +58,7 @@ from manipulator_interfaces.msg import PlantTiming
 from manipulator_interfaces.srv import ResetArm
 
 from . import topics
+from .callbacks import guarded
 from .dynamics import plant_step
 from .lockstep import TAKEN, CommandMatcher, check_torques, read_stamped
 from .parameters import ConfigError
@@ -125,13 +126,14 @@ class PlantNode(Node):
             self._publish_robot_description()
         self._stamped_topic = self.resolve_topic_name(rel(topics.JOINT_TORQUES_STAMPED))
         self._cmd_sub = self.create_subscription(Float64MultiArray, rel(topics.JOINT_TORQUES),
-                                                 self._on_plain, reliable)
+                                                 guarded(self, self._on_plain), reliable)
         self._stamped_sub = self.create_subscription(JointState, rel(topics.JOINT_TORQUES_STAMPED),
-                                                     self._on_stamped, reliable)
-        self._reset_srv = self.create_service(ResetArm, "reset_arm", self._on_reset)
-        self._timing_timer = self.create_timer(cfg.timing_period_s, self._publish_timing)
+                                                     guarded(self, self._on_stamped), reliable)
+        self._reset_srv = self.create_service(ResetArm, "reset_arm", guarded(self, self._on_reset))
+        self._timing_timer = self.create_timer(cfg.timing_period_s, guarded(self, self._publish_timing))
         if cfg.mode == "lockstep":
-            self._watchdog = self.create_timer(min(cfg.lockstep_resend_s / 2, 0.05), self._lockstep_watchdog)
+            self._watchdog = self.create_timer(min(cfg.lockstep_resend_s / 2, 0.05),
+                                               guarded(self, self._lockstep_watchdog))
         self._loop = None
         if cfg.mode == "realtime":
             self._loop = DeadlineLoop(self._period_ns, self._tick, cfg.rt_priority,
@@ -406,9 +408,9 @@ def main(args=None) -> int:
         executor = EventsExecutor()
         executor.add_node(node)
         node.start()
-        while rclpy.ok() and not node.finished:
+        while rclpy.ok() and not node.finished and not node.interrupted:
             executor.spin_once(timeout_sec=0.1)
-        if node.finished:  # let the last messages reach their subscribers before leaving
+        if node.finished and not node.interrupted:  # let the last messages reach their subscribers
             end = time.monotonic() + 0.3
             while time.monotonic() < end and rclpy.ok():
                 executor.spin_once(timeout_sec=0.05)

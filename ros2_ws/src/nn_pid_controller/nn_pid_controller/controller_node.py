@@ -103,6 +103,10 @@ class ControllerCore:
         self.h = 1.0 / float(rate_hz)
         self.h_ns = int(round(1e9 / float(rate_hz)))
         self.e, self.v, self.tau = np.zeros(3), np.zeros(3), np.zeros(3)
+        # compile / load the step now, not in the first message's callback
+        control_step(self.spec.cid, self.params, self.spec.init_state(self.derivative_start), np.zeros(3),
+                     np.zeros(3), np.zeros(3), np.zeros(3), self.h, self.arm_nominal, self.torque_limit,
+                     self.e, self.v, self.tau)
         self.reset()
 
     def set_gains(self, changes: dict) -> None:
@@ -161,6 +165,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
+from manipulator_sim.callbacks import guarded  # noqa: E402
 from manipulator_sim.lockstep import plain_command, stamped_command  # noqa: E402
 
 
@@ -186,7 +191,8 @@ class ControllerNode(Node):
         self.pub_stamped = self.create_publisher(JointState, rel(topics.JOINT_TORQUES_STAMPED), qos)
         self.pub_ref = self.create_publisher(JointState, rel(topics.REFERENCE), qos)
         self.pub_err = self.create_publisher(JointState, rel(topics.TRACKING_ERROR), qos)
-        self.sub = self.create_subscription(JointState, rel(topics.JOINT_STATES), self.on_state, state_qos)
+        self.sub = self.create_subscription(JointState, rel(topics.JOINT_STATES), guarded(self, self._answer),
+                                            state_qos)
         self._plain, self._stamped = Float64MultiArray(), None
         self.bad = 0
         c = self.core
@@ -204,13 +210,6 @@ class ControllerNode(Node):
         self.get_logger().info(f"changed {len(changes)} gain(s) from the next step: "
                                + ", ".join(f"{k} = {v:g}" for k, v in list(changes.items())[:6])
                                + (" ..." if len(changes) > 6 else ""))
-
-    def on_state(self, msg):
-        try:
-            self._answer(msg)
-        except Exception:  # noqa: BLE001 - at shutdown the publishers' context goes away under us
-            if self.context.ok():
-                raise
 
     def _answer(self, msg):
         qq = order_joint_state(msg)
@@ -251,7 +250,7 @@ def main(args=None):
         node = ControllerNode()
         executor = EventsExecutor()
         executor.add_node(node)
-        while rclpy.ok():
+        while rclpy.ok() and not node.interrupted:
             executor.spin_once(timeout_sec=0.1)
     except ConfigError as exc:
         print(f"controller: {exc}", file=sys.stderr)
