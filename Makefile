@@ -1,8 +1,9 @@
 # The README's commands. Each does all set-up it needs from a fresh clone.
 SHELL := /bin/bash
 ENV := source tools/env.sh &&
-# A DDS domain of its own per test session (ROS_DOMAIN_ID 1..100), loopback only.
-TEST_DOMAIN ?= $(shell echo $$(( ($$$$ % 100) + 1 )))
+# A DDS domain of its own per test session (ROS_DOMAIN_ID 1..79; the demo uses 80-89, the study
+# 90-99, benchmarks 100-101: all inside ROS 2's safe range 0-101 on Linux), loopback only.
+TEST_DOMAIN ?= $(shell echo $$(( ($$$$ % 79) + 1 )))
 PYTEST_ARGS ?=
 
 .PHONY: setup demo test reproduce bench clean

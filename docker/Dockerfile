@@ -12,25 +12,24 @@ ENV DEBIAN_FRONTEND=noninteractive \
     RMW_IMPLEMENTATION=rmw_fastrtps_cpp \
     NUMBA_CACHE_DIR=/ws/.numba-cache
 
-# Numerics from Ubuntu (the apt ROS packages are built against its numpy 1.26), message packages.
-RUN apt-get update && apt-get install -y --no-install-recommends \
-        python3-pip python3-numpy python3-scipy python3-yaml python3-psutil python3-matplotlib \
-        ros-jazzy-rmw-fastrtps-cpp ros-jazzy-visualization-msgs ros-jazzy-diagnostic-msgs \
-        ros-jazzy-rosgraph-msgs ros-jazzy-std-srvs \
-    && rm -rf /var/lib/apt/lists/*
-
-# Not packaged by Ubuntu: numba (kept on the distribution's numpy < 2) and MCAP recording.
-RUN pip3 install "numpy<2" "numba>=0.59" mcap mcap-ros2-support
-
 WORKDIR /ws
 COPY ros2_ws/src /ws/src
 
-# Remaining package.xml dependencies through rosdep, then the colcon build.
+# Every dependency the package.xml files declare, by its rosdep key (apt packages on Ubuntu 24.04:
+# numpy, scipy, numba, PyYAML, matplotlib, the message packages, robot_state_publisher, launch ...).
 RUN source /opt/ros/jazzy/setup.bash \
     && apt-get update \
+    && apt-get install -y --no-install-recommends python3-pip \
     && rosdep update --rosdistro jazzy \
     && rosdep install --from-paths src --ignore-src -y --rosdistro jazzy \
-    && rm -rf /var/lib/apt/lists/* \
+    && rm -rf /var/lib/apt/lists/*
+
+# The dependencies that have no rosdep key (each package.xml names them in a "pip:" comment):
+# MCAP recording (mcap, mcap-ros2-support), the optimizer comparison (cma), the live view
+# (foxglove-sdk).
+RUN pip3 install mcap mcap-ros2-support cma foxglove-sdk
+
+RUN source /opt/ros/jazzy/setup.bash \
     && colcon build --event-handlers console_direct- --cmake-args -DBUILD_TESTING=OFF
 
 # Compile the plant's numba kernels once into the image's cache (fast first start).
@@ -45,4 +44,4 @@ RUN printf '%s\n' '#!/bin/bash' 'set -e' 'source /opt/ros/jazzy/setup.bash' \
         'source /ws/install/setup.bash' 'exec "$@"' > /entrypoint.sh \
     && chmod +x /entrypoint.sh
 ENTRYPOINT ["/entrypoint.sh"]
-CMD ["ros2", "run", "manipulator_sim", "plant", "--ros-args", "-p", "mode:=realtime"]
+CMD ["ros2", "launch", "manipulator_sim", "sim.launch.py"]

@@ -32,8 +32,10 @@ def run(cmd, **kw):
 
 def main():
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    # a domain of its own so the demo does not talk to other ROS processes on this machine
-    os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
+    # a domain of its own (manipulator_sim.dds: 80-89) so the demo does not talk to other ROS processes
+    from manipulator_sim.dds import domain_id
+
+    os.environ["ROS_DOMAIN_ID"] = str(domain_id("demo"))
     t0 = time.monotonic()
     tune_dir = out / f"tune_{controller}"
     run(["ros2", "run", "cooa_tuner", "tune", "--ros-args", "-p", f"controller:={controller}",

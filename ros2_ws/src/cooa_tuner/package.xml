@@ -13,10 +13,13 @@
   <exec_depend>manipulator_interfaces</exec_depend>
   <exec_depend>manipulator_sim</exec_depend>
   <exec_depend>nn_pid_controller</exec_depend>
+  <exec_depend>manipulator_recording</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-psutil</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>
