@@ -122,6 +122,14 @@ class BatchEvaluator:
                 self._engines.popitem(last=False)
         return eng
 
+    def warm_up(self) -> None:
+        """Compile (or load from numba's cache) the batch kernel now, before the first request, so a
+        tuner's first call does not wait for the compiler (and time out)."""
+        from manipulator_sim.scenarios import Scenario
+
+        sc = Scenario(name="warm_up", initial_position=(0.0, -0.7, -1.0), duration=0.002)
+        EpisodeEngine("pid", [sc], self.arm_nominal, self.rho).evaluate(np.zeros(get_spec("pid").dim))
+
     def evaluate(self, controller: str, num_candidates: int, parameters, scenarios, scenarios_yaml: str = "",
                  arm_nominal=(), rho=math.nan, derivative_start: str = ""):
         """Returns ``(engine, BatchResult, time_response or None)``; raises ValueError on bad input."""
@@ -195,6 +203,7 @@ class EpisodeServer(Node):
         p = SERVER_PARAMETERS.declare(self)
         arm = ArmParams.from_yaml(p["arm_params_file"]) if p["arm_params_file"] else ArmParams()
         self.evaluator = BatchEvaluator(arm, p["scenarios_file"] or None, p["rho"], p["threads"] or None)
+        self.evaluator.warm_up()
         self.requests = 0
         self._busy = threading.Lock()
         self.srv = self.create_service(EvaluateBatch, "~/evaluate_batch", self.on_request)

@@ -55,6 +55,10 @@ PLANT_PARAMETERS = ParameterTable([
           check=_non_empty),
     Param("lockstep_resend_s", "double", 0.2, "lockstep: publish the current state again when no "
           "command came within this time (s)", range=(0.0, math.inf), exclusive_low=True),
+    Param("command_timeout_s", "double", 0.2, "when no valid command came for this long (the controller "
+          "stopped or went away) the plant says so once; realtime pauses the simulation (the state holds, "
+          "published at the rate; a held torque would spin the arm up) until commands come back, lockstep "
+          "keeps waiting", range=(0.0, math.inf), exclusive_low=True),
     Param("timing_period_s", "double", 1.0, "period of /plant/timing and /diagnostics (s)",
           range=(0.0, math.inf), exclusive_low=True),
     Param("diagnostics", "bool", True, "publish the step loop's status on /diagnostics"),
@@ -87,6 +91,7 @@ class PlantConfig:
     marker_path_length: int
     frame_id: str
     lockstep_resend_s: float
+    command_timeout_s: float
     timing_period_s: float
     diagnostics: bool
     robot_description: bool
@@ -114,7 +119,8 @@ def parse_config(values: dict | None = None) -> PlantConfig:
         payload_scale=v["payload_scale"], max_velocity=v["max_velocity"], duration=duration,
         n_steps=n_steps, marker_rate_hz=v["marker_rate_hz"], marker_every=marker_every,
         marker_path_length=v["marker_path_length"], frame_id=v["frame_id"],
-        lockstep_resend_s=v["lockstep_resend_s"], timing_period_s=v["timing_period_s"],
+        lockstep_resend_s=v["lockstep_resend_s"], command_timeout_s=v["command_timeout_s"],
+        timing_period_s=v["timing_period_s"],
         diagnostics=v["diagnostics"], robot_description=v["robot_description"],
         exit_on_done=v["exit_on_done"], rt_priority=v["rt_priority"])
 

@@ -96,6 +96,8 @@ class PlantNode(Node):
         self.accepted = 0
         self.resends = 0
         self._last_publish = time.monotonic()
+        self._last_command = None      # monotonic time of the last valid command (None: none yet)
+        self._command_silent = False   # warned that commands stopped
         # warm the compiled step (loads numba's cache or compiles) before any timing matters
         plant_step(self._x, self._tau_cmd, 0.0, cfg.h, cfg.arm, cfg.torque_limit, cfg.disturbance,
                    cfg.max_velocity, self._x_next, self._tau_applied)
@@ -134,6 +136,8 @@ class PlantNode(Node):
         if cfg.mode == "lockstep":
             self._watchdog = self.create_timer(min(cfg.lockstep_resend_s / 2, 0.05),
                                                guarded(self, self._lockstep_watchdog))
+        self._command_watch = self.create_timer(min(cfg.command_timeout_s / 4, 0.25),
+                                                guarded(self, self._command_watchdog))
         self._loop = None
         if cfg.mode == "realtime":
             self._loop = DeadlineLoop(self._period_ns, self._tick, cfg.rt_priority,
@@ -268,8 +272,31 @@ class PlantNode(Node):
         self.get_logger().warning(f"rejected torque command ({why}); {hold} "
                                   f"[{self.rejected} rejected so far]", throttle_duration_sec=1.0)
 
+    def _command_watchdog(self) -> None:
+        """Say so once when the commands stop while the episode runs (the controller died), and when
+        they come back."""
+        if self._last_command is None or self._state in (DONE, DIVERGED):
+            return
+        quiet = time.monotonic() - self._last_command
+        if quiet >= self.cfg.command_timeout_s and not self._command_silent:
+            self._command_silent = True
+            if self.cfg.mode == "realtime":
+                with self._lock:
+                    if self._state == RUNNING:
+                        self._state = WAITING   # the state holds, published at the rate, until commands
+                what = f"pausing the simulation at t = {self._k * self.cfg.h:.3f} s (the state holds) until commands come back"
+            else:
+                what = f"waiting for the command of step {self._k}"
+            self.get_logger().warning(f"no torque command for {quiet:.1f} s (the controller stopped or went "
+                                      f"away): {what}")
+
     def _take(self, tau) -> None:
         """A valid command: realtime -> hold it; lockstep -> the caller decided it is this step's."""
+        now = time.monotonic()
+        if self._command_silent:
+            self._command_silent = False
+            self.get_logger().info(f"torque commands again after {now - self._last_command:.1f} s")
+        self._last_command = now
         self.accepted += 1
         if self.cfg.mode == "realtime":
             self._held = tau
@@ -277,7 +304,8 @@ class PlantNode(Node):
                 with self._lock:
                     if self._state == WAITING:
                         self._state = RUNNING
-                        self.get_logger().info("first command received: integrating")
+                        if self._k == 0:
+                            self.get_logger().info("first command received: integrating")
             return
         with self._lock:
             self.stats.record(time.monotonic_ns(), count_overruns=False)
@@ -332,6 +360,8 @@ class PlantNode(Node):
                 self._k = 0
                 self._held = (0.0, 0.0, 0.0)
                 self._tau_applied[:] = 0.0
+                self._last_command = None
+                self._command_silent = False
                 self._state = WAITING
                 self.matcher.stamped_seen = False
                 self.stats.break_chain()

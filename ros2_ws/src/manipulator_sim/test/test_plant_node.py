@@ -213,7 +213,7 @@ def test_command_matcher_rules():
 
 def test_parameter_table_is_complete_and_described():
     names = PLANT_PARAMETERS.names()
-    assert len(names) == len(set(names)) == 18
+    assert len(names) == len(set(names)) == 19
     assert all(p.description for p in PLANT_PARAMETERS)
     changeable = {p.name for p in PLANT_PARAMETERS if not p.read_only}
     assert changeable == {"torque_limit", "max_velocity"}

@@ -25,6 +25,7 @@ the next step; ``torque_limit`` too. Everything else is read-only.
 from __future__ import annotations
 
 import sys
+import time
 
 import numpy as np
 
@@ -63,6 +64,8 @@ CONTROLLER_PARAMETERS = ParameterTable([
           read_only=False, range=(0.0, float("inf")), exclusive_low=True),
     Param("rate_hz", "double", 1000.0, "control rate (Hz): h = 1 / rate_hz", range=(0.0, 100000.0),
           exclusive_low=True),
+    Param("state_timeout_s", "double", 1.0, "warn once when no joint state came for this long (the plant "
+          "stopped or went away); the controller keeps waiting", range=(0.0, float("inf")), exclusive_low=True),
 ])
 
 
@@ -195,6 +198,14 @@ class ControllerNode(Node):
                                             state_qos)
         self._plain, self._stamped = Float64MultiArray(), None
         self.bad = 0
+        self._state_timeout = p["state_timeout_s"]
+        self._last_state = None
+        self._silent = False
+        # wall time: with use_sim_time a ROS timer would stop with /clock, i.e. with the plant
+        from rclpy.clock import Clock, ClockType
+
+        self._watch = self.create_timer(min(self._state_timeout / 4, 0.25), guarded(self, self._state_watchdog),
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
         c = self.core
         self.get_logger().info(f"controller '{c.spec.name}' ({c.spec.dim} parameters) from {c.gains_file}, "
                                f"derivative_start {c.derivative_start}, trajectory {c.trajectory.name}")
@@ -211,7 +222,21 @@ class ControllerNode(Node):
                                + ", ".join(f"{k} = {v:g}" for k, v in list(changes.items())[:6])
                                + (" ..." if len(changes) > 6 else ""))
 
+    def _state_watchdog(self):
+        if self._last_state is None or self._silent:
+            return
+        quiet = time.monotonic() - self._last_state
+        if quiet >= self._state_timeout:
+            self._silent = True
+            self.get_logger().warning(f"no joint state for {quiet:.1f} s (the plant stopped or went away): "
+                                      f"waiting; a plant that starts again restarts the controller")
+
     def _answer(self, msg):
+        now = time.monotonic()
+        if self._silent:
+            self._silent = False
+            self.get_logger().info(f"joint states again after {now - self._last_state:.1f} s")
+        self._last_state = now
         qq = order_joint_state(msg)
         if qq is None:
             self.bad += 1
