@@ -3,7 +3,7 @@
 <package format="3">
   <name>cooa_tuner</name>
   <version>0.1.0</version>
-  <description>Coot optimization algorithm, the batch episode engine, the episode service, tuning, evaluation, MCAP recording, replay and the report.</description>
+  <description>Coot optimization algorithm, the batch episode engine, the episode service, tuning, evaluation and the report.</description>
   <maintainer email="dev@example.com">manipulator developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
@@ -13,6 +13,7 @@
   <exec_depend>manipulator_interfaces</exec_depend>
   <exec_depend>manipulator_sim</exec_depend>
   <exec_depend>nn_pid_controller</exec_depend>
+  <exec_depend>manipulator_recording</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

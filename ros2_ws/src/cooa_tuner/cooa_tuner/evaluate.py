@@ -15,7 +15,7 @@ Prints a table and one JSON line (``{"controller": ..., "backend": ..., "scenari
 ``-p output:=FILE.json`` also writes it to a file, ``-p scenarios_file:=FILE.yaml`` takes the
 scenarios from another file, ``-p record:=FILE.mcap`` records the episodes
 (engine backend only: written headless at 1 kHz with simulated time, without DDS; to record a graph
-run, run ``ros2 run cooa_tuner record`` beside it).
+run, run ``ros2 run manipulator_recording record`` beside it).
 """
 from __future__ import annotations
 
@@ -65,7 +65,7 @@ def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenar
                                   res.sign_changes[0, m], res.max_abs_error[0, m], res.diverged[0, m],
                                   res.steps[0, m], tt["t"], tt["error"][0, m])
     if record:
-        from .recording import record_batch
+        from manipulator_recording import record_batch
 
         record_batch(record, res, metadata={"gains_file": str(gains_file), "controller": g.controller})
     return g.controller, out
@@ -186,7 +186,7 @@ def evaluate_graph(gains_file, scenarios, arm_params_file="", record="", scenari
 
     if record:
         raise ValueError("parameter 'record' works with backend:=engine; to record a graph run, start "
-                         "'ros2 run cooa_tuner record' beside it")
+                         "'ros2 run manipulator_recording record' beside it")
     g = load_gains(gains_file)
     scs = get_scenarios(scenarios, scenarios_file or None)
     own = not rclpy.ok()
@@ -244,10 +244,10 @@ def main(args=None):
 
     import signal
 
-    from . import mcap_io
+    from manipulator_recording import install_signal_handlers
 
     # SIGTERM closes an open recording cleanly (SIGINT is rclpy's)
-    mcap_io.install_signal_handlers(signals=(signal.SIGTERM,))
+    install_signal_handlers(signals=(signal.SIGTERM,))
     rclpy.init(args=args)
     node = Node("evaluate")
     for key, default in (("gains_file", ""), ("scenarios", DEFAULT_SCENARIOS), ("backend", "engine"),

@@ -15,7 +15,7 @@ Inputs (each argument is one of):
 * an evaluation file ``*.json`` (its recording is the sibling ``*.mcap`` of the same stem, if present);
 * a recording ``*.mcap`` (the controller is read from the sibling ``*.json``, else from the file stem).
 
-Trajectories for the figures come from the recordings (``cooa_tuner.recording.load_episodes``). Where a
+Trajectories for the figures come from the recordings (``manipulator_recording.load_episodes``). Where a
 controller has no recording (or that module is not importable) and its ``result.json`` holds the tuned
 vector ``x``, ``--simulate auto`` (default) re-runs the deterministic batch engine on the built-in
 scenarios and the report says so; ``--simulate never`` leaves those figures out, ``always`` ignores the
@@ -400,9 +400,9 @@ def attach_episodes(study: Study, simulate: str = "auto", log=print):
             continue
         if c.recording is not None and simulate != "always":
             try:
-                from .recording import load_episodes
+                from manipulator_recording import load_episodes
             except ImportError as exc:
-                msg = f"{c.name}: recording `{c.recording}` not read (cooa_tuner.recording: {exc})"
+                msg = f"{c.name}: recording `{c.recording}` not read (manipulator_recording: {exc})"
                 study.notes.append(msg)
                 log(f"report: {msg.replace('`', '')}")
                 load_episodes = None

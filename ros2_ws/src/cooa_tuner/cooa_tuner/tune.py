@@ -243,15 +243,15 @@ def main(args=None):
     from manipulator_interfaces.msg import TuningProgress
 
     from . import episode_server
-    from .recording import progress_message
+    from .tuning_recording import progress_message
     from .batch_client import BatchClient, EvaluationError, Interrupted, NoServers
 
     import signal
 
-    from . import mcap_io
+    from manipulator_recording import install_signal_handlers
 
     # SIGTERM closes an open recording cleanly (SIGINT is rclpy's)
-    mcap_io.install_signal_handlers(signals=(signal.SIGTERM,))
+    install_signal_handlers(signals=(signal.SIGTERM,))
     rclpy.init(args=args)
     node = Node("cooa_tuner")
     try:
@@ -307,7 +307,7 @@ def main(args=None):
         log.info(f"done: best training cost {result['best_cost']:.6e} after {result['nfev']} evaluations "
                  f"in {result['wall_s']:.1f} s -> {Path(cfg.output_dir) / 'best_gains.yaml'}")
         if cfg.record:
-            from .recording import record_tuning_run
+            from .tuning_recording import record_tuning_run
 
             path = record_tuning_run(cfg.output_dir, arm_params_file=cfg.arm_params_file)
             log.info(f"recorded the best candidate's episodes and the progress to {path}")

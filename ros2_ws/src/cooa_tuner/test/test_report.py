@@ -258,7 +258,7 @@ def test_end_effector_matches_the_model(engine_episodes):
 
 
 def test_recording_is_read_through_load_episodes(tmp_path, monkeypatch, engine_episodes):
-    """An eval/<c>.mcap is read with cooa_tuner.recording.load_episodes(path) (stubbed here)."""
+    """An eval/<c>.mcap is read with manipulator_recording.load_episodes(path) (stubbed here)."""
     root = make_study(tmp_path / "s", controllers=["pid"], population=10, iterations=3)
     (root / "eval" / "pid.mcap").write_bytes(b"stub")
     calls = []
@@ -267,7 +267,7 @@ def test_recording_is_read_through_load_episodes(tmp_path, monkeypatch, engine_e
         calls.append(path)
         return engine_episodes
 
-    monkeypatch.setitem(sys.modules, "cooa_tuner.recording", types.SimpleNamespace(load_episodes=load_episodes))
+    monkeypatch.setitem(sys.modules, "manipulator_recording", types.SimpleNamespace(load_episodes=load_episodes))
     assert rp.main([str(root), "-o", str(tmp_path / "out")]) == 0
     assert calls == [str(root / "eval" / "pid.mcap")]
     md = (tmp_path / "out" / "report.md").read_text()
@@ -275,7 +275,7 @@ def test_recording_is_read_through_load_episodes(tmp_path, monkeypatch, engine_e
     assert (tmp_path / "out" / "figures" / "scenario_disturbance.png").stat().st_size > 20_000
     assert "**pid was tuned below the paper's scale** (population 10, 3 iterations" in md
     # a reader that fails names the file
-    monkeypatch.setitem(sys.modules, "cooa_tuner.recording",
+    monkeypatch.setitem(sys.modules, "manipulator_recording",
                         types.SimpleNamespace(load_episodes=lambda p: (_ for _ in ()).throw(OSError("bad magic"))))
     with pytest.raises(rp.ReportInputError, match=r"recording '.*pid\.mcap' cannot be read: bad magic"):
         rp.write_report(rp.load_study([root]), tmp_path / "out2")
@@ -284,7 +284,7 @@ def test_recording_is_read_through_load_episodes(tmp_path, monkeypatch, engine_e
 def test_resimulates_without_recording(tmp_path, monkeypatch):
     """No recording and no reader: the tuned x of result.json is re-run by the engine (built-in
     scenarios; only one listed in the eval file here, to keep it short)."""
-    monkeypatch.setitem(sys.modules, "cooa_tuner.recording", None)      # import fails
+    monkeypatch.setitem(sys.modules, "manipulator_recording", None)      # import fails
     root = make_study(tmp_path / "s", controllers=["pid"])
     f = root / "eval" / "pid.json"
     doc = json.loads(f.read_text())

@@ -1,0 +1,382 @@
+"""Message definitions from the ament index, type hashes, type names, and QoS in rosbag2's form.
+
+**Definition text** (``ros2msg`` schema data), exactly as rosbag2's ``LocalMessageDefinitionSource``
+builds it: the type's ``.msg`` file, then for each dependency not yet included (sorted, depth first) a
+line of 80 ``=``, a line ``MSG: <dep>`` with the dependency spelled as in the referring ``.msg``
+(``std_msgs/Header``), and that type's ``.msg`` text. The ``.msg`` files are found through the ament
+index: the ``AMENT_PREFIX_PATH`` prefixes' ``share/<pkg>/msg/``, and the venv's own prefix (the ROS
+wheels install one there).
+
+The dependencies of a ``.msg`` are the field types that are not primitive. rosbag2 finds them with a
+regular expression and a list of primitives that lacks ``wstring`` (so a ``wstring`` field becomes a
+dependency ``pkg/wstring`` that does not exist). Here each field line is parsed: the first token of a
+line that is not empty or a comment, without its array suffix (``T[]``, ``T[N]``, ``T[<=N]``) and string
+bound (``string<=N``, ``wstring<=N``), is a dependency unless it is one of :data:`PRIMITIVE_TYPES`, the
+complete list of the ROS 2 ``.msg`` primitives. For every valid ``.msg`` this gives rosbag2's
+dependencies, plus correct results for ``wstring``.
+
+**QoS**: ``offered_qos_profiles`` channel metadata is a YAML sequence of maps with rosbag2's (format
+version 9) field names and string policies; :func:`qos_profiles_yaml` writes it, :func:`parse_qos_yaml`
+reads it (also the integer policies of older formats) and :func:`replay_qos` turns recorded offers into
+the ``rclpy`` profile a replaying publisher offers.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import re
+import sys
+from functools import lru_cache
+from pathlib import Path
+from typing import Optional
+
+from .errors import McapIOError
+
+__all__ = ["PRIMITIVE_TYPES", "normalize_type_name", "split_type", "msg_dependencies", "message_definition",
+           "type_hash", "import_message_class", "clear_caches", "DEFAULT_QOS", "qos_from_rclpy",
+           "qos_profiles_yaml", "parse_qos_yaml", "qos_to_rclpy", "replay_qos"]
+
+#: Every primitive type of a ROS 2 ``.msg`` field (rosidl_adapter's PRIMITIVE_TYPES).
+PRIMITIVE_TYPES = frozenset({
+    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
+    "int64", "uint64", "string", "wstring"})
+
+_NAME_RE = r"[a-zA-Z][a-zA-Z0-9_]*"
+_TYPE2_RE = re.compile(rf"^({_NAME_RE})/({_NAME_RE})$")
+_TYPE3_RE = re.compile(rf"^({_NAME_RE})/({_NAME_RE})/({_NAME_RE})$")
+_TYPE_TOKEN_RE = re.compile(r"^[a-zA-Z][a-zA-Z0-9_/]*$")
+_MAX_DEPTH = 50
+
+
+# =====================================================================================================
+# type names
+# =====================================================================================================
+def normalize_type_name(type_name) -> str:
+    """``pkg/msg/Type`` from ``pkg/msg/Type``, ``pkg/Type``, ``pkg.msg.Type`` or a message class/instance."""
+    if not isinstance(type_name, str):
+        cls = type_name if isinstance(type_name, type) else type(type_name)
+        parts = getattr(cls, "__module__", "").split(".")
+        if len(parts) >= 2 and parts[1] in ("msg", "srv", "action"):
+            return f"{parts[0]}/{parts[1]}/{cls.__name__}"
+        raise McapIOError(f"cannot tell the ROS type of {cls!r}")
+    name = type_name.strip().replace(".", "/")
+    if _TYPE3_RE.match(name):
+        return name
+    if m := _TYPE2_RE.match(name):
+        return f"{m.group(1)}/msg/{m.group(2)}"
+    raise McapIOError(f"invalid ROS message type name '{type_name}' (expected pkg/msg/Type)")
+
+
+def split_type(name: str) -> tuple:
+    """``(pkg, namespace, Type)`` of ``pkg/Type`` (namespace ``msg``) or ``pkg/ns/Type``."""
+    if m := _TYPE2_RE.match(name):
+        return m.group(1), "msg", m.group(2)
+    if m := _TYPE3_RE.match(name):
+        return m.group(1), m.group(2), m.group(3)
+    raise McapIOError(f"invalid ROS message type name '{name}'")
+
+
+def import_message_class(type_name: str):
+    """The Python class of ``pkg/msg/Type`` (``importlib.import_module('pkg.msg')``)."""
+    pkg, ns, name = split_type(normalize_type_name(type_name))
+    try:
+        return getattr(importlib.import_module(f"{pkg}.{ns}"), name)
+    except (ImportError, AttributeError) as exc:
+        raise McapIOError(f"message type '{type_name}' is not importable ({exc})") from None
+
+
+# =====================================================================================================
+# the ament index
+# =====================================================================================================
+def _ament_prefixes() -> list:
+    prefixes = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    if sys.prefix not in prefixes:  # the ROS wheels install an ament prefix into the venv itself
+        prefixes.append(sys.prefix)
+    return prefixes
+
+
+@lru_cache(maxsize=None)
+def _share_dirs(pkg: str, prefixes: tuple) -> tuple:
+    """share/<pkg> directories: first those whose prefix registers pkg in the ament index."""
+    indexed, other = [], []
+    for prefix in prefixes:
+        share = Path(prefix, "share", pkg)
+        if Path(prefix, "share", "ament_index", "resource_index", "packages", pkg).exists():
+            indexed.append(share)
+        elif share.is_dir():
+            other.append(share)
+    return tuple(indexed + other)
+
+
+def _interface_file(pkg: str, ns: str, name: str, ext: str) -> Optional[Path]:
+    for share in _share_dirs(pkg, tuple(_ament_prefixes())):
+        f = share / ns / f"{name}{ext}"
+        if f.is_file():
+            return f
+    return None
+
+
+def clear_caches() -> None:
+    """Forget the cached definitions, hashes and share directories (after AMENT_PREFIX_PATH changed)."""
+    _share_dirs.cache_clear()
+    _definition.cache_clear()
+    _type_hash.cache_clear()
+
+
+# =====================================================================================================
+# definitions
+# =====================================================================================================
+def _field_base_type(token: str) -> str:
+    """``pkg/Type`` of ``pkg/Type[<=3]``, ``string`` of ``string<=10[4]``."""
+    base = token.split("[", 1)[0]
+    return base.split("<=", 1)[0]
+
+
+def msg_dependencies(text: str, pkg: str) -> list:
+    """The non-primitive field types of a ``.msg`` text, sorted (std::set order), each once; a type
+    without a package (``Inner``) is in ``pkg``."""
+    deps = set()
+    for line in text.splitlines():
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        base = _field_base_type(line.split(None, 1)[0])
+        if not _TYPE_TOKEN_RE.match(base) or base in PRIMITIVE_TYPES:
+            continue  # not a field line (e.g. a service's ---), or a primitive
+        deps.add(base if "/" in base else f"{pkg}/{base}")
+    return sorted(deps)
+
+
+def _read_text(f: Path, ident: str) -> str:
+    try:
+        return f.read_bytes().decode("utf-8")
+    except OSError as exc:
+        from .errors import os_error_text
+
+        raise McapIOError(f"cannot read the definition of '{ident}' ({f}): {os_error_text(exc)}") from None
+    except UnicodeDecodeError as exc:
+        raise McapIOError(f"the definition of '{ident}' ({f}) is not UTF-8 ({exc})") from None
+
+
+@lru_cache(maxsize=None)
+def _definition(root: str, prefixes: tuple) -> str:
+    seen: set = set()
+
+    def text_of(ident: str, needed_by: str, depth: int) -> str:
+        if depth <= 0:
+            raise McapIOError(f"maximum recursion depth reached resolving the definition of {root}")
+        pkg, ns, name = split_type(ident)
+        f = _interface_file(pkg, ns, name, ".msg")
+        if f is None:
+            why = f" (a field type of {needed_by})" if needed_by else ""
+            raise McapIOError(f"no .msg definition for '{ident}'{why} in the ament index "
+                              f"(AMENT_PREFIX_PATH prefixes' share/{pkg}/{ns}/{name}.msg)")
+        text = _read_text(f, ident)
+        result = text
+        for dep in msg_dependencies(text, pkg):
+            if dep not in seen:
+                seen.add(dep)
+                result += "\n" + "=" * 80 + "\n" + f"MSG: {dep}\n" + text_of(dep, ident, depth - 1)
+        return result
+
+    return text_of(root, "", _MAX_DEPTH)
+
+
+def message_definition(type_name) -> str:
+    """The full ``ros2msg`` definition text of ``type_name``, as rosbag2 writes it (see the module
+    docstring). Raises :class:`McapIOError` naming the type whose ``.msg`` is missing."""
+    return _definition(normalize_type_name(type_name), tuple(_ament_prefixes()))
+
+
+@lru_cache(maxsize=None)
+def _type_hash(name: str, prefixes: tuple) -> str:
+    pkg, ns, tname = split_type(name)
+    f = _interface_file(pkg, ns, tname, ".json")
+    if f is None:
+        return ""
+    try:
+        for entry in json.loads(f.read_text()).get("type_hashes", []):
+            if entry.get("type_name") == name:
+                return str(entry.get("hash_string", ""))
+    except (OSError, ValueError, AttributeError):
+        pass
+    return ""
+
+
+def type_hash(type_name) -> str:
+    """The ``RIHS01_...`` type description hash of ``type_name`` from rosidl's installed ``.json``, or ''."""
+    return _type_hash(normalize_type_name(type_name), tuple(_ament_prefixes()))
+
+
+# =====================================================================================================
+# QoS
+# =====================================================================================================
+_INF_SEC, _INF_NSEC = 9223372036, 854775807  # RMW_DURATION_INFINITE as rosbag2 writes it
+_INF = {"sec": _INF_SEC, "nsec": _INF_NSEC}
+#: The QoS offered by the headless "publishers": reliable, volatile, keep last 10, no deadline.
+DEFAULT_QOS = {
+    "history": "keep_last", "depth": 10, "reliability": "reliable", "durability": "volatile",
+    "deadline": dict(_INF), "lifespan": dict(_INF), "liveliness": "automatic",
+    "liveliness_lease_duration": dict(_INF), "avoid_ros_namespace_conventions": False,
+}
+_QOS_KEYS = tuple(DEFAULT_QOS)
+# policy names of rosbag2's format 9 <-> the rmw enum values (older formats store the integers)
+_POLICIES = {
+    "history": {0: "system_default", 1: "keep_last", 2: "keep_all", 3: "unknown"},
+    "reliability": {0: "system_default", 1: "reliable", 2: "best_effort", 3: "unknown", 4: "best_available"},
+    "durability": {0: "system_default", 1: "transient_local", 2: "volatile", 3: "unknown", 4: "best_available"},
+    "liveliness": {0: "system_default", 1: "automatic", 2: "manual_by_node", 3: "manual_by_topic",
+                   4: "unknown", 5: "best_available"},
+}
+
+
+def qos_from_rclpy(profile) -> dict:
+    """rosbag2 (v9) QoS dict of an ``rclpy.qos.QoSProfile`` (e.g. ``TopicEndpointInfo.qos_profile``)."""
+    def dur(d):
+        ns = int(getattr(d, "nanoseconds", 0))
+        if ns <= 0 or ns >= 0x7FFFFFFFFFFFFFFF:
+            return dict(_INF)
+        return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
+
+    return {
+        "history": _POLICIES["history"].get(int(profile.history), "unknown"),
+        "depth": int(profile.depth),
+        "reliability": _POLICIES["reliability"].get(int(profile.reliability), "unknown"),
+        "durability": _POLICIES["durability"].get(int(profile.durability), "unknown"),
+        "deadline": dur(profile.deadline),
+        "lifespan": dur(profile.lifespan),
+        "liveliness": _POLICIES["liveliness"].get(int(profile.liveliness), "unknown"),
+        "liveliness_lease_duration": dur(profile.liveliness_lease_duration),
+        "avoid_ros_namespace_conventions": bool(profile.avoid_ros_namespace_conventions),
+    }
+
+
+def _qos_lines(p: dict) -> list:
+    lines = []
+    for i, k in enumerate(_QOS_KEYS):
+        lead = "- " if i == 0 else "  "
+        v = p.get(k, DEFAULT_QOS[k])
+        if isinstance(v, dict):
+            lines += [f"{lead}{k}:", f"    sec: {int(v['sec'])}", f"    nsec: {int(v['nsec'])}"]
+        elif isinstance(v, bool):
+            lines.append(f"{lead}{k}: {'true' if v else 'false'}")
+        else:
+            lines.append(f"{lead}{k}: {v}")
+    return lines
+
+
+def qos_profiles_yaml(profiles=None) -> str:
+    """``offered_qos_profiles`` channel metadata: a YAML sequence of QoS maps as rosbag2 writes it.
+    ``profiles``: dicts and/or rclpy QoSProfiles (default ``[DEFAULT_QOS]``), or a YAML string as is."""
+    if profiles is None:
+        profiles = [DEFAULT_QOS]
+    if isinstance(profiles, str):
+        return profiles
+    lines = []
+    for p in profiles:
+        lines += _qos_lines(p if isinstance(p, dict) else qos_from_rclpy(p))
+    return "\n".join(lines)
+
+
+def _policy(value, kind: str) -> str:
+    if isinstance(value, bool):
+        return "unknown"
+    if isinstance(value, int):
+        return _POLICIES[kind].get(value, "unknown")
+    return str(value).strip().lower()
+
+
+def _duration(value) -> dict:
+    if isinstance(value, dict):
+        try:
+            return {"sec": int(value.get("sec", 0)), "nsec": int(value.get("nsec", 0))}
+        except (TypeError, ValueError):
+            return dict(_INF)
+    return dict(_INF)
+
+
+def parse_qos_yaml(text) -> list:
+    """The QoS dicts of an ``offered_qos_profiles`` string (rosbag2 format 9 names, or the integer
+    policies of older formats); [] for an empty or unparsable string. Every dict has every key."""
+    import yaml
+
+    try:
+        v = yaml.safe_load(text) if text else []
+    except yaml.YAMLError:
+        return []
+    if not isinstance(v, list):
+        return []
+    out = []
+    for p in v:
+        if not isinstance(p, dict):
+            continue
+        q = dict(DEFAULT_QOS)
+        for kind in ("history", "reliability", "durability", "liveliness"):
+            if kind in p:
+                q[kind] = _policy(p[kind], kind)
+        try:
+            q["depth"] = max(0, int(p.get("depth", q["depth"])))
+        except (TypeError, ValueError):
+            pass
+        for k in ("deadline", "lifespan", "liveliness_lease_duration"):
+            if k in p:
+                q[k] = _duration(p[k])
+        q["avoid_ros_namespace_conventions"] = bool(p.get("avoid_ros_namespace_conventions", False))
+        out.append(q)
+    return out
+
+
+def _rclpy_duration(d: dict):
+    from rclpy.duration import Duration
+
+    sec, nsec = int(d["sec"]), int(d["nsec"])
+    if sec < 0 or nsec < 0 or (sec, nsec) >= (_INF_SEC, _INF_NSEC) or sec * 1_000_000_000 + nsec >= 2 ** 63 - 1:
+        return Duration()  # unspecified: the RMW default, i.e. infinite
+    return Duration(seconds=sec, nanoseconds=nsec)
+
+
+def qos_to_rclpy(p: dict, depth: Optional[int] = None):
+    """An ``rclpy.qos.QoSProfile`` of a rosbag2 QoS dict; ``depth`` overrides the history depth.
+    ``system_default`` / ``unknown`` / ``best_available`` policies become reliable, volatile, automatic."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
+
+    history = HistoryPolicy.KEEP_ALL if p.get("history") == "keep_all" else HistoryPolicy.KEEP_LAST
+    d = int(p.get("depth") or 0) if depth is None else int(depth)
+    if history == HistoryPolicy.KEEP_LAST and d <= 0:
+        d = DEFAULT_QOS["depth"]
+    return QoSProfile(
+        history=history, depth=max(d, 1),
+        reliability=ReliabilityPolicy.BEST_EFFORT if p.get("reliability") == "best_effort"
+        else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if p.get("durability") == "transient_local"
+        else DurabilityPolicy.VOLATILE,
+        deadline=_rclpy_duration(p.get("deadline", _INF)),
+        lifespan=_rclpy_duration(p.get("lifespan", _INF)),
+        liveliness=LivelinessPolicy.MANUAL_BY_TOPIC if p.get("liveliness") == "manual_by_topic"
+        else LivelinessPolicy.AUTOMATIC,
+        liveliness_lease_duration=_rclpy_duration(p.get("liveliness_lease_duration", _INF)),
+        avoid_ros_namespace_conventions=bool(p.get("avoid_ros_namespace_conventions", False)))
+
+
+def replay_qos(profiles: list, depth: Optional[int] = None) -> tuple:
+    """``(QoSProfile, note)``: what a replaying publisher offers for a topic recorded with the offered
+    ``profiles`` (rosbag2 dicts). One profile, or several equal ones: that profile (``depth`` overrides
+    its depth). Several different ones (the topic had publishers with different QoS): reliable if any
+    was, transient local if any was, the largest depth, no deadline/lifespan, automatic liveliness --
+    compatible with every subscription the original publishers served; ``note`` says so. None: the
+    headless default (reliable, volatile, keep last 10)."""
+    if not profiles:
+        return qos_to_rclpy(DEFAULT_QOS, depth), "no recorded QoS: reliable, volatile"
+    first = profiles[0]
+    if all(p == first for p in profiles[1:]):
+        return qos_to_rclpy(first, depth), ""
+    merged = dict(DEFAULT_QOS)
+    merged["reliability"] = "reliable" if any(p.get("reliability") == "reliable" for p in profiles) \
+        else "best_effort"
+    merged["durability"] = "transient_local" if any(p.get("durability") == "transient_local"
+                                                    for p in profiles) else "volatile"
+    merged["depth"] = max(int(p.get("depth") or 0) for p in profiles) or DEFAULT_QOS["depth"]
+    return (qos_to_rclpy(merged, depth),
+            f"{len(profiles)} recorded publishers with different QoS: offering {merged['reliability']}, "
+            f"{merged['durability']}, depth {merged['depth'] if depth is None else depth}")
