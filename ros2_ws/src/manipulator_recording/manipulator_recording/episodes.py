@@ -183,6 +183,10 @@ def write_episode(recorder: McapRecorder, prefix: str = "", *, t, q, qd, tau, q_
         if isinstance(metrics, dict):
             from manipulator_interfaces.msg import EpisodeMetrics
 
+            unknown = sorted(set(metrics) - set(EpisodeMetrics.get_fields_and_field_types()))
+            if unknown:
+                raise ValueError(f"write_episode: 'metrics' is not an EpisodeMetrics: unknown field(s) "
+                                 f"{', '.join(map(str, unknown))}")
             try:
                 msg = EpisodeMetrics(**metrics)
             except (TypeError, AttributeError, AssertionError, ValueError) as exc:

@@ -636,8 +636,8 @@ class RecordingReader:
             r.summary = kind
             if kind not in ("ok", "none"):
                 self._warn(TruncatedRecordingWarning if kind == "missing" else CorruptRecordingWarning,
-                           f"{st.path}: {text}: every message of the data section was read, only the "
-                           f"summary is unusable")
+                           f"{st.path}: {text}: the data section is complete (read {r.chunks} complete "
+                           f"chunks with {r.messages} messages), only the summary is unusable")
 
     # -- public iteration -----------------------------------------------------------------------------
     def iter_raw(self, topics: Optional[Iterable[str]] = None, log_time_order: bool = False) -> Iterator[RawMessage]:

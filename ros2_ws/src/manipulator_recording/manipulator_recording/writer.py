@@ -71,6 +71,8 @@ DEFAULT_FLUSH_INTERVAL_S = 1.0
 class _FdSink:
     """Unbuffered file for mcap's Writer: every record it hands over goes straight to the kernel."""
 
+    _os_write = staticmethod(os.write)   # a seam for tests that inject write errors
+
     def __init__(self, path: Path, overwrite: bool):
         self.path = path
         flags = os.O_WRONLY | os.O_CREAT | (os.O_TRUNC if overwrite else os.O_EXCL)
@@ -81,14 +83,17 @@ class _FdSink:
         except OSError as exc:
             raise McapIOError(f"cannot create {path}: {os_error_text(exc)}") from None
         self._pos = 0
+        self.writes = 0
 
     def write(self, data) -> int:
         mv = memoryview(data)
         total = len(mv)
         while mv:
-            n = os.write(self._fd, mv)  # OSError (ENOSPC, EIO, EFBIG, ...) goes to McapRecorder
+            n = self._os_write(self._fd, mv)  # OSError (ENOSPC, EIO, EFBIG, ...) goes to McapRecorder
             self._pos += n
             mv = mv[n:]
+        if total:
+            self.writes += 1   # complete records handed to the kernel (a chunk is one write)
         return total
 
     def tell(self) -> int:
@@ -302,13 +307,21 @@ class McapRecorder:
         """Messages in complete chunks already handed to the kernel (they survive a SIGKILL)."""
         return self.message_count - self.pending_count - self.lost_count
 
-    def _fail(self, exc: OSError, doing: str) -> McapIOError:
+    def _fail(self, exc: OSError, doing: str, writes_before: Optional[int] = None,
+              current: bool = False) -> McapIOError:
+        """Record a failed write. ``writes_before``: the sink's complete writes before the operation --
+        if the first write since (a chunk) completed, the chunk in progress is on disk (only its index
+        is not) and nothing is lost; else its messages are. ``current``: a message being written is
+        lost too (the caller gets the exception)."""
+        if writes_before is not None and self._sink.writes > writes_before:
+            self.pending_count = 0
         self.lost_count += self.pending_count
         self.pending_count = 0
+        also = " (and the message being written)" if current else ""
         self.error = McapIOError(
             f"{self.file_path}: {doing} failed at byte {self._sink.tell()}: {os_error_text(exc)}; "
             f"{self.durable_count} messages are on disk in complete chunks, the {self.lost_count} messages "
-            f"of the chunk in progress are lost, and the recorder takes no more messages")
+            f"of the chunk in progress{also} are lost, and the recorder takes no more messages")
         return self.error
 
     def _check_open(self):
@@ -385,19 +398,28 @@ class McapRecorder:
             lt = int(log_time_ns)
             pt = lt if publish_time_ns is None else int(publish_time_ns)
             entered = _enter()
+            writes = self._sink.writes
             try:
-                before = self._sink.tell()
-                self._writer.add_message(channel_id=cid, log_time=lt, data=data, publish_time=pt,
-                                         sequence=int(sequence) & 0xFFFFFFFF)
+                try:
+                    self._writer.add_message(channel_id=cid, log_time=lt, data=data, publish_time=pt,
+                                             sequence=int(sequence) & 0xFFFFFFFF)
+                except OSError as exc:
+                    if self._sink.writes > writes:   # its chunk is on disk (the index write failed)
+                        self._account(topic, 1, lt, lt)
+                        self._fail(exc, "writing", writes)
+                        return
+                    raise self._fail(exc, "writing", writes, current=True) from None
                 self._account(topic, 1, lt, lt)
-                if self._sink.tell() != before:   # the message completed a chunk, which is on disk now
+                if self._sink.writes != writes:   # the message completed a chunk, which is on disk now
                     self.pending_count = 0
                 if self._flush_interval is not None:
                     now = time.monotonic()
                     if now - self._last_flush >= self._flush_interval:
-                        self._flush_locked(now)
-            except OSError as exc:
-                raise self._fail(exc, "writing") from None
+                        writes = self._sink.writes
+                        try:
+                            self._flush_locked(now)
+                        except OSError as exc:
+                            raise self._fail(exc, "writing", writes) from None
             finally:
                 _leave(entered)
 
@@ -410,31 +432,38 @@ class McapRecorder:
             add = self._writer.add_message
             chans = self._channels
             counts = self._counts
-            tell = self._sink.tell
+            sink = self._sink
             entered = _enter()
             tmin, tmax = self._t_min, self._t_max
-            pending, last = self.pending_count, tell()
-            failure = None
+            pending, last = self.pending_count, sink.writes
+            failure, current = None, False
             try:
                 for topic, data, lt, pt, seq in items:
-                    add(chans[topic], lt, data, pt, seq)
+                    try:
+                        add(chans[topic], lt, data, pt, seq)
+                    except OSError as exc:
+                        current = sink.writes == last
+                        if not current:   # its chunk is on disk (the index write failed)
+                            counts[topic] += 1
+                            n += 1
+                            pending = 0
+                        failure = exc
+                        break
                     counts[topic] += 1
                     n += 1
                     pending += 1
-                    if tell() != last:          # a chunk (holding this message) went to disk
-                        pending, last = 0, tell()
+                    if sink.writes != last:          # a chunk (holding this message) went to disk
+                        pending, last = 0, sink.writes
                     if tmin is None or lt < tmin:
                         tmin = lt
                     if tmax is None or lt > tmax:
                         tmax = lt
-            except OSError as exc:
-                failure = exc
             finally:
                 self._t_min, self._t_max = tmin, tmax
                 self.message_count += n
                 self.pending_count = pending
                 if failure is not None:
-                    self._fail(failure, "writing")
+                    self._fail(failure, "writing", current=current)
                 _leave(entered)
             if failure is not None:
                 raise self.error from None
@@ -467,10 +496,11 @@ class McapRecorder:
             if self._closed or self.error is not None:
                 return
             entered = _enter()
+            writes = self._sink.writes
             try:
                 self._flush_locked(time.monotonic())
             except OSError as exc:
-                raise self._fail(exc, "flushing") from None
+                raise self._fail(exc, "flushing", writes) from None
             finally:
                 _leave(entered)
 
@@ -531,6 +561,7 @@ class McapRecorder:
             try:
                 self._closed = True
                 failure = None
+                writes = self._sink.writes
                 try:
                     if self.error is None:
                         self._writer.flush()
@@ -541,7 +572,7 @@ class McapRecorder:
                         if self._fsync:
                             self._sink.fsync()
                 except OSError as exc:
-                    failure = self._fail(exc, "closing")
+                    failure = self._fail(exc, "closing", writes)
                 finally:
                     try:
                         self._sink.close()
