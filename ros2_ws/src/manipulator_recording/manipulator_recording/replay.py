@@ -301,6 +301,18 @@ class ReplayNode(Node):
         self.published += n
         return n
 
+    def wait_for_acks(self, seconds: float = 2.0) -> bool:
+        """Wait (at most ``seconds`` in all) until the reliable subscribers have acknowledged every
+        message, so the last ones are not lost when the publishers go away; True if all were."""
+        from rclpy.duration import Duration
+
+        deadline = time.monotonic() + seconds
+        ok = True
+        for pub in list(self.pubs.values()) + ([self.clock_pub] if self.clock_pub is not None else []):
+            left = max(deadline - time.monotonic(), 0.0)
+            ok = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and ok
+        return ok
+
     def play(self, stop: StopSignals) -> int:
         while not stop.stopped:
             n = self.play_once(stop)
@@ -345,8 +357,8 @@ def main(args=None) -> int:
             print(f"replay: playing {options.path} ({len(node.pubs)} topics) at rate {options.rate:g}"
                   + (" in a loop" if options.loop else ""), flush=True)
             node.play(stop)
-            # give reliable subscribers a moment to fetch the last samples before the publishers go away
-            time.sleep(0.2)
+            if not stop.stopped:   # the last samples reach reliable subscribers before the publishers go
+                node.wait_for_acks(2.0)
             print(f"replay: published {node.published} messages", flush=True)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass

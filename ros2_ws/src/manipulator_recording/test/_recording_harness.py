@@ -1,0 +1,70 @@
+"""Shared helpers of the manipulator_recording tests that run the executables over DDS (loopback, the
+ROS_DOMAIN_ID of the test session): the command lines, a private rclpy context for the test's own nodes,
+stopping processes."""
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[4]
+ROS2 = shutil.which("ros2") or str(REPO / "tools" / "bin" / "ros2")
+TAG = f"rec{os.getpid()}"
+
+
+def cmd(exe, *args):
+    """``ros2 run manipulator_recording <exe> args...`` (through the minimal launcher)."""
+    return [sys.executable, ROS2, "run", "manipulator_recording", exe, *map(str, args)]
+
+
+def stop(proc, timeout=10):
+    """Kill ``proc`` if it still runs and collect its output."""
+    if proc.poll() is None:
+        proc.kill()
+    try:
+        return proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:  # pragma: no cover
+        return "", ""
+
+
+class Ros:
+    """A private rclpy context + executor for the test's own publisher and subscriber nodes."""
+
+    def __init__(self):
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.context = Context()
+        rclpy.init(context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.nodes = []
+
+    def node(self, name):
+        from rclpy.node import Node
+
+        n = Node(name, context=self.context)
+        self.executor.add_node(n)
+        self.nodes.append(n)
+        return n
+
+    def spin(self, seconds=0.0, until=None, timeout=30.0):
+        t0 = time.monotonic()
+        while True:
+            self.executor.spin_once(timeout_sec=0.005)
+            el = time.monotonic() - t0
+            if until is not None:
+                if until() or el > timeout:
+                    return
+            elif el >= seconds:
+                return
+
+    def close(self):
+        import rclpy
+
+        for n in self.nodes:
+            self.executor.remove_node(n)
+            n.destroy_node()
+        self.executor.shutdown()
+        rclpy.shutdown(context=self.context)
