@@ -239,6 +239,16 @@ def _chunk_data(c: _ChunkRec) -> bytes:
     return data
 
 
+def _chunk_items(c: "_ChunkRec") -> list:
+    """The records of a chunk, checked: CRC and sizes (:func:`_chunk_data`), and every message's log
+    time within the chunk header's range (the header is not covered by the CRC)."""
+    items = _inner_records(_chunk_data(c))
+    for kind, v in items:
+        if kind == "m" and not c.start <= v[2] <= c.end:
+            raise _Corrupt(f"a message's log time {v[2]} is outside the chunk's range {c.start}..{c.end}")
+    return items
+
+
 def _inner_records(data: bytes) -> list:
     """Records of an uncompressed chunk: ('s', Schema) | ('c', Channel) | ('m', (cid, seq, lt, pt, data))."""
     out = []
@@ -558,7 +568,7 @@ class RecordingReader:
                 end = pos + 9 + len(body)
                 try:
                     c = _chunk(body)
-                    items = _inner_records(_chunk_data(c))
+                    items = _chunk_items(c)
                 except _Corrupt as exc:
                     times = None
                     try:
@@ -692,7 +702,11 @@ class RecordingReader:
             if len(body) < rlen:
                 raise _Corrupt("the record runs past the end of the file")
             if kind == "chunk":
-                items = [v for k, v in _inner_records(_chunk_data(_chunk(body))) if k == "m"]
+                c = _chunk(body)
+                if (c.start, c.end) != (start, end):
+                    raise _Corrupt(f"the chunk's log-time range {c.start}..{c.end} is not its index's "
+                                   f"{start}..{end}")
+                items = [v for k, v in _chunk_items(c) if k == "m"]
                 st.report.chunks += 1
             else:
                 cid, seq, lt, pt = _MSG.unpack_from(body)
