@@ -67,7 +67,7 @@ def parse_args(argv=None):
     ap.add_argument("--compression", default="zstd", choices=("zstd", "lz4", "none"))
     ap.add_argument("--overwrite", action="store_true", help="replace an existing output")
     ap.add_argument("--executor", default="single", choices=("single", "events"),
-                    help="rclpy executor (events: experimental)")
+                    help="rclpy executor (events: experimental, fails on raw subscriptions in Jazzy)")
     args = ap.parse_args(argv)
     args.topics = list(dict.fromkeys([_abs(t) for t in args.positional_topics + args.topics]))
     if not args.topics and not args.all:

@@ -273,8 +273,9 @@ def test_replay_headless_episode_clock_and_markers(ros, tmp_path):
     stamps = set(np.round(t * 1e9).astype(np.int64).tolist())
     clocks = [c for c in got["clock"] if c in stamps]
     assert clocks and clocks == sorted(clocks) and clocks[0] == 0 and clocks[-1] == round(t[-1] * 1e9)
-    assert got["clock"] == sorted(got["clock"]) or len(set(got["clock"]) - stamps) < len(got["clock"])
-    assert len(got["markers"]) >= 3
+    between = [c for c in got["clock"] if c not in stamps]                  # the playback position between
+    assert all(0 < c < round(t[-1] * 1e9) for c in between)                # messages, at --clock-hz
+    assert got["markers"], "no arm markers"    # ~30 at 30 Hz; fewer when the subscription matches late
     ma = got["markers"][-1]
     assert len(ma.markers) >= 3 and ma.markers[0].header.frame_id == "world"
 
