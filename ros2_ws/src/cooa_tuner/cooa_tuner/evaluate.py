@@ -102,10 +102,7 @@ def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenar
                                   res.sign_changes[0, m], res.max_abs_error[0, m], res.diverged[0, m],
                                   res.steps[0, m], tt["t"], tt["error"][0, m])
     if record:
-        try:
-            from manipulator_recording import record_batch
-        except ImportError:  # TODO(merge): the recording package split
-            from .recording import record_batch
+        from manipulator_recording import record_batch
 
         record_batch(record, res, metadata={"gains_file": str(gains_file), "controller": g.controller})
     return g.controller, out

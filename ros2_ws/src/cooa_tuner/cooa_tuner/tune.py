@@ -373,10 +373,8 @@ class TunerNode(Node):
         self.cfg = TuneConfig(**values)
         self.cfg.command = default_command(self.cfg)
         self.setup = resolve(self.cfg)
-        try:
-            from .tuning_recording import progress_message
-        except ImportError:  # TODO(merge): the recording package split moves it there
-            from .recording import progress_message
+        from .tuning_recording import progress_message
+
         self._progress_message = progress_message
         self.pub = self.create_publisher(TuningProgress, "/tuning/progress", 10)
         self.client = BatchClient(self, call_timeout=self.cfg.call_timeout, objective=self.setup.request_fields)
@@ -434,10 +432,8 @@ class TunerNode(Node):
                                f"evaluations in {result['wall_s']:.1f} s -> "
                                f"{Path(self.cfg.output_dir) / 'best_gains.yaml'}")
         if self.cfg.record:
-            try:
-                from .tuning_recording import record_tuning_run
-            except ImportError:  # TODO(merge)
-                from .recording import record_tuning_run
+            from .tuning_recording import record_tuning_run
+
             path = record_tuning_run(self.cfg.output_dir, arm_params_file=self.cfg.arm_params_file)
             self.get_logger().info(f"recorded the best candidate's episodes and the progress to {path}")
         return result
