@@ -24,10 +24,10 @@ RUN source /opt/ros/jazzy/setup.bash \
     && rosdep install --from-paths src --ignore-src -y --rosdistro jazzy \
     && rm -rf /var/lib/apt/lists/*
 
-# The dependencies that have no rosdep key (each package.xml names them in a "pip:" comment):
-# MCAP recording (mcap, mcap-ros2-support), the optimizer comparison (cma), the live view
-# (foxglove-sdk).
-RUN pip3 install mcap mcap-ros2-support cma foxglove-sdk
+# The dependencies that have no rosdep key (each package.xml names them in a "pip:" comment): the
+# MCAP library and its compressors (mcap, zstandard, lz4), the optimizer comparison (cma), the live
+# view (foxglove-sdk, its WebSocket protocol changed in 0.30: pinned).
+RUN pip3 install mcap zstandard lz4 cma foxglove-sdk==0.30.3
 
 RUN source /opt/ros/jazzy/setup.bash \
     && colcon build --event-handlers console_direct- --cmake-args -DBUILD_TESTING=OFF

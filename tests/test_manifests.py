@@ -22,9 +22,10 @@ ROSDEP = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-y
           "matplotlib": "python3-matplotlib", "psutil": "python3-psutil", "sympy": "python3-sympy",
           "hypothesis": "python3-hypothesis", "websockets": "python3-websockets", "pytest": "python3-pytest",
           "rosbags": "python3-rosbags-pip", "ament_index_python": "ament_index_python",
+          "mcap_ros2": "mcap-ros2-support",
           "launch": "launch", "launch_ros": "launch_ros"}
 #: PyPI packages without a rosdep key (module -> pip requirement name): the Dockerfile's pip line.
-PIP_ONLY = {"mcap": "mcap", "mcap_ros2": "mcap-ros2-support", "cma": "cma", "foxglove": "foxglove-sdk"}
+PIP_ONLY = {"mcap": "mcap", "zstandard": "zstandard", "lz4": "lz4", "cma": "cma", "foxglove": "foxglove-sdk"}
 #: ROS packages imported as Python modules are their own keys (rclpy, sensor_msgs, ...).
 ROS_MODULE = re.compile(r"^(rclpy|rcl_interfaces|builtin_interfaces|[a-z_]+_msgs|[a-z_]+_srvs|manipulator_[a-z]+|"
                         r"nn_pid_controller|cooa_[a-z]+|rosidl_runtime_py|ament_index_python)$")

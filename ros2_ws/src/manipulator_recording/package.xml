@@ -17,9 +17,12 @@
   <exec_depend>manipulator_sim</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- PyPI-only: mcap-ros2-support has a rosdep key (ros/rosdistro rosdep/python.yaml, a pip
-       installer) and pulls `mcap`, which pulls `zstandard` and `lz4`: those three have no key. -->
+  <!-- mcap-ros2-support has a rosdep key (ros/rosdistro rosdep/python.yaml, a pip installer); the
+       MCAP library and its compressors have none: docker/Dockerfile installs these with pip: -->
   <exec_depend>mcap-ros2-support</exec_depend>
+  <!-- pip: mcap -->
+  <!-- pip: zstandard -->
+  <!-- pip: lz4 -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-rosbags-pip</test_depend>
