@@ -15,6 +15,11 @@
   <exec_depend>manipulator_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- foxglove_bridge needs foxglove-sdk (PyPI only, no rosdep key: pip install foxglove-sdk) -->
+  <!-- sim.launch.py (ROS installs: launch and robot_state_publisher are not on PyPI) -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

@@ -8,11 +8,13 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={package_name: ["config/*.yaml"]},
+    package_data={package_name: ["config/*.yaml", "urdf/*.urdf", "launch/*.launch.py"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/config", glob(package_name + "/config/*.yaml")),
+        ("share/" + package_name + "/urdf", glob(package_name + "/urdf/*.urdf")),
+        ("share/" + package_name + "/launch", glob(package_name + "/launch/*.launch.py")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,
@@ -23,6 +25,8 @@ setup(
     entry_points={
         "console_scripts": [
             "plant = manipulator_sim.plant_node:main",
+            "foxglove_bridge = manipulator_sim.foxglove_bridge:main",
+            "generate_urdf = manipulator_sim.urdf:main",
         ],
     },
 )
