@@ -20,7 +20,7 @@ What it does, in the way of the C++ ``foxglove_bridge``:
   foxglove_bridge: reliable if every publisher is (best effort for the topics matching
   ``best_effort_topics``: the 1 kHz ones, so the bridge never makes the plant wait), transient local
   if every publisher is (``/robot_description``: a client that subscribes later gets the cached URDF
-  again), depth = the publishers' depths summed, at most 25.
+  again), depth = the publishers' depths summed, 10 to 25 (1 to 25 for transient local).
 * **Throttling.** Per topic at most ``max_rate_hz`` messages per second of wall time go out (default
   50: a browser keeps up; the 1 kHz topics arrive at 1-3 kHz). The ROS callback only compares a
   time stamp, keeps a reference to the newest held-back message and hands passing ones to the SDK's
@@ -70,6 +70,7 @@ DEFAULT_TOPICS = (topics.JOINT_STATES, topics.JOINT_TORQUES, topics.JOINT_TORQUE
 DEFAULT_BEST_EFFORT = (r"(^|/)(joint_states|joint_torques|joint_torques_stamped|reference|tracking_error|clock)$",)
 CLIENT_COUNT_TOPIC = "~/client_count"
 MAX_QOS_DEPTH = 25
+MIN_QOS_DEPTH = 10
 #: Period of the housekeeping timer: subscription requests from clients, held-back messages, time.
 HOUSEKEEPING_PERIOD_S = 0.02
 TYPE_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*/(msg/)?[A-Za-z][A-Za-z0-9_]*$")
@@ -220,8 +221,9 @@ def subscription_qos(publisher_qos, best_effort: bool = False, max_depth: int = 
 
     Reliable iff every publisher is reliable and the topic is not ``best_effort``; transient local
     iff every publisher is (then reliable if they all are, whatever ``best_effort`` says: history
-    is only delivered reliably); depth = the publishers' depths summed (keep-all counts 1), in
-    [1, ``max_depth``]. Without publishers: keep last 10, volatile, reliable unless ``best_effort``.
+    is only delivered reliably); depth = the publishers' depths summed (DDS discovery does not carry
+    the depth, so remote publishers count 1), at least :data:`MIN_QOS_DEPTH` for a volatile topic, at
+    most ``max_depth``. Without publishers: keep last 10, volatile, reliable unless ``best_effort``.
     """
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -230,9 +232,9 @@ def subscription_qos(publisher_qos, best_effort: bool = False, max_depth: int = 
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, durability=DurabilityPolicy.VOLATILE,
                           reliability=ReliabilityPolicy.BEST_EFFORT if best_effort
                           else ReliabilityPolicy.RELIABLE), True
-    depth = min(max(sum(max(int(q.depth), 1) for q in pubs), 1), max_depth)
     reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in pubs)
     transient = all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in pubs)
+    depth = min(max(sum(max(int(q.depth), 1) for q in pubs), 1 if transient else MIN_QOS_DEPTH), max_depth)
     if transient:
         rel = ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT
     else:
@@ -394,6 +396,7 @@ class FoxgloveBridge(_NodeBase):
         self._clock_rx = -math.inf             # monotonic time of the last /clock
         self._time_throttle = Throttle(self._rate)
         self._last_broadcast = None
+        self._clock_was_active = None
         self._client_count = None
         self._client_check = 0
         self._subscribing_clients = {}         # client id -> number of channels
@@ -600,7 +603,13 @@ class FoxgloveBridge(_NodeBase):
                 if item is not None:
                     t.channel.log(item[0], log_time=item[1])
                     t.forwarded += 1
-            if self._clock_active():
+            active = self._clock_active()
+            if active != self._clock_was_active:
+                self._clock_was_active = active
+                self.get_logger().info("server time: /clock" if active else
+                                       "server time: the wall clock" + (" (no /clock for "
+                                       f"{self._clock_timeout:g} s)" if self._clock_ns is not None else ""))
+            if active:
                 ns = self._time_throttle.due(now)
                 if ns is not None:
                     self._broadcast_time(ns)
@@ -707,29 +716,38 @@ class FoxgloveBridge(_NodeBase):
 
 
 def main(args=None):
+    import signal
+
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
+    from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=args)
+    # SIGINT/SIGTERM only end the spin loop (no KeyboardInterrupt inside a callback): then everything
+    # is torn down in order and the exit status is 0.
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     rc = 0
     try:
         node = FoxgloveBridge()
         executor = EventsExecutor()
         executor.add_node(node)
-        while rclpy.ok():
+        while rclpy.ok() and not stop.is_set():
             executor.spin_once(timeout_sec=0.1)
+        if stop.is_set():
+            node.get_logger().info("shutting down on signal")
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ConfigError, RuntimeError) as exc:
-        if rclpy.ok():  # not a signal during start-up (a shut-down context raises RuntimeErrors too)
+        if not stop.is_set() and rclpy.ok():
             print(f"{NODE_NAME}: error: {exc}", file=sys.stderr, flush=True)
             rc = 2
-    except Exception:  # noqa: BLE001
-        if rclpy.ok():
-            raise
     finally:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
