@@ -73,13 +73,20 @@ def console_scripts(pkg_dir: Path) -> dict:
     return {m.group(1): m.group(2) for m in re.finditer(r'"([\w.-]+)\s*=\s*([\w.]+:[\w.]+)"', text)}
 
 
-def ros2_run_commands():
+def compose_commands():
     for name, svc in compose()["services"].items():
         cmd = svc.get("command")
         if cmd is None:
             continue
         argv = shlex.split(cmd) if isinstance(cmd, str) else list(cmd)
         yield name, argv
+
+
+def ros2_run_commands():
+    """The `ros2 run` commands (`ros2 launch` ones are checked by manipulator_sim/test/test_launch_file.py)."""
+    for name, argv in compose_commands():
+        if argv[:2] != ["ros2", "launch"]:
+            yield name, argv
 
 
 def test_files_exist():
@@ -118,8 +125,9 @@ def test_compose_runs_declared_executables():
     pkgs = packages()
     cmds = list(ros2_run_commands())
     assert {n for n, _ in cmds} >= {"plant", "controller"}
+    for name, argv in compose_commands():
+        assert argv[:2] in (["ros2", "run"], ["ros2", "launch"]), f"service {name}: expected 'ros2 run|launch ...', got {argv}"
     for name, argv in cmds:
-        assert argv[:2] == ["ros2", "run"], f"service {name}: expected 'ros2 run ...', got {argv}"
         pkg, exe = argv[2], argv[3]
         assert pkg in pkgs, f"service {name}: package '{pkg}' not in ros2_ws/src"
         scripts = console_scripts(pkgs[pkg])

@@ -525,11 +525,12 @@ def test_bad_client_frames_leave_the_bridge_running(graph):
                   b"\x02", b"", "x" * 200_000]
         for f in frames:
             bad.ws.send(f)
-        bad.poll(1.0)
-        assert bad.status, "the server answers bad frames with status messages"
+        t0 = time.monotonic()
+        assert bad.until(lambda: len(bad.status) >= 3, 5), "the server answers bad frames with status messages"
         bad.close()
+        print(f"bad frames answered and closed in {time.monotonic() - t0:.2f} s")
         # not a WebSocket at all, and a handshake with a wrong subprotocol
-        with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
+        with socket.create_connection(("127.0.0.1", port), timeout=1) as s:
             s.sendall(b"\x16\x03\x01 not http at all\r\n\r\n" + bytes(range(256)))
             try:
                 s.recv(1024)
