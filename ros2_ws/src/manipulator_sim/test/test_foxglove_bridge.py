@@ -650,3 +650,72 @@ def test_replay_of_a_headless_recording_reaches_a_client(tmp_path):
         rc, dt = bridge.stop(signal.SIGINT)
     assert rc == 0 and dt < 5.0, bridge.text()[-2000:]
     assert "Traceback" not in bridge.text()
+
+
+# ----------------------------------------------------------------------------------------------
+# The layout (docs/foxglove/layout.json)
+# ----------------------------------------------------------------------------------------------
+
+DOCS = Path(__file__).resolve().parents[4] / "docs" / "foxglove"
+
+
+def _make_layout():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("make_layout", DOCS / "make_layout.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _mosaic_ids(node):
+    if isinstance(node, str):
+        return [node]
+    assert node["direction"] in ("row", "column") and 0 < node.get("splitPercentage", 50) < 100
+    return _mosaic_ids(node["first"]) + _mosaic_ids(node["second"])
+
+
+def _check_path(path: str, advertised: dict):
+    """``/topic.field[i]`` names an advertised topic, a field of its type and an index of a joint."""
+    m = re.fullmatch(r"(/[\w/]+)\.(\w+)\[(\d+)\]", path)
+    assert m, f"not a message path: {path}"
+    topic, field, index = m.group(1), m.group(2), int(m.group(3))
+    assert topic in advertised, f"{path}: {topic} is not advertised by the bridge"
+    cls = fb.import_message_class(advertised[topic])
+    fields = cls.get_fields_and_field_types()
+    assert field in fields and fields[field].startswith("sequence<double"), (path, fields.get(field))
+    assert index < len(topics.JOINT_NAMES)
+    return topic
+
+
+def test_committed_layout_is_the_generators():
+    text = (DOCS / "layout.json").read_text(encoding="utf-8")
+    assert text == _make_layout().layout_json(), "regenerate: python docs/foxglove/make_layout.py"
+
+
+@pytest.mark.parametrize("prefix", ["", "/disturbance"])
+def test_layout_panels_and_message_paths(prefix):
+    lay = _make_layout().layout(prefix)
+    ids = _mosaic_ids(lay["layout"])
+    assert sorted(ids) == sorted(lay["configById"]), "every panel in the mosaic has a config and vice versa"
+    # the topics a live run (or a replayed episode under `prefix`) advertises, with their types
+    advertised = {prefix + t if t in topics.EPISODE_TOPICS or t == topics.ARM_MARKERS else t: topics.TYPES[t]
+                  for t in fb.DEFAULT_TOPICS}
+    plotted = {}
+    for pid, cfg in lay["configById"].items():
+        if pid.startswith("Plot!"):
+            for p in cfg["paths"]:
+                plotted.setdefault(_check_path(p["value"], advertised), set()).add(p["value"])
+    js, ref, tau, err = (prefix + t for t in (topics.JOINT_STATES, topics.REFERENCE, topics.JOINT_TORQUES,
+                                              topics.TRACKING_ERROR))
+    for i in range(3):   # each joint's angle against its reference, the torques, the tracking errors
+        assert {f"{js}.position[{i}]", f"{ref}.position[{i}]"} <= plotted[js] | plotted[ref]
+        assert f"{tau}.data[{i}]" in plotted[tau] and f"{err}.position[{i}]" in plotted[err]
+    (three_d,) = [c for pid, c in lay["configById"].items() if pid.startswith("3D!")]
+    assert three_d["topics"][prefix + topics.ARM_MARKERS]["visible"] is True
+    assert topics.ROBOT_DESCRIPTION in three_d["topics"]
+    # the frame the markers are drawn in (the plant's frame_id default) and the URDF's root
+    from manipulator_sim import urdf
+
+    assert three_d["followTf"] == "world" == urdf.ROOT_LINK
+    assert three_d["layers"]["grid"]["frameId"] == "world"
