@@ -16,21 +16,25 @@ What it does, in the way of the C++ ``foxglove_bridge``:
   it; messages: CDR, exactly the bytes the publisher sent (``raw=True`` subscriptions: no
   decode/re-encode), so the Foxglove app decodes them without set-up.
 * **Lazy subscriptions.** A ROS subscription exists only while a client subscribes to its channel
-  (nothing is received, and no publisher slowed, for topics nobody looks at). QoS as
-  foxglove_bridge: reliable if every publisher is (best effort for the topics matching
-  ``best_effort_topics``: the 1 kHz ones, so the bridge never makes the plant wait), transient local
-  if every publisher is (``/robot_description``: a client that subscribes later gets the cached URDF
-  again), depth = the publishers' depths summed, 10 to 25 (1 to 25 for transient local).
-* **Throttling.** Per topic at most ``max_rate_hz`` messages per second of wall time go out (default
-  50: a browser keeps up; the 1 kHz topics arrive at 1-3 kHz). The ROS callback only compares a
-  time stamp, keeps a reference to the newest held-back message and hands passing ones to the SDK's
-  per-client queues (``message_backlog`` deep; the oldest data message is dropped for a slow
-  client), so it never blocks on a client. A held-back message goes out when its slot comes if no
-  newer one came (the last state of an episode always shows).
+  (nothing is received, and no publisher slowed, for topics nobody looks at).
+* **Throttling, per topic, to ``max_rate_hz`` messages per second of wall time** (default 50: a
+  browser keeps up; the per-step topics arrive at 1-3 kHz). The per-step topics (``best_effort_topics``:
+  the episode topics, also namespaced ones, and ``/clock``) are *sampled*: their subscriptions (best
+  effort, keep last 1) belong to a second node that no executor spins, so the messages in between
+  are dropped inside DDS and no Python runs for them; a timer takes the newest message of each
+  ``max_rate_hz`` times a second. The other topics are taken one by one with QoS as foxglove_bridge
+  chooses it (reliable if every publisher is; transient local if every publisher is: a client that
+  subscribes to ``/robot_description`` later gets the cached URDF again; depth = the publishers'
+  depths summed, 10 to 25, 1 to 25 for transient local); their callback only compares a time stamp,
+  keeps the newest held-back message, which goes out when its slot comes if no newer one came (the
+  last state shows), and hands passing ones to the SDK. The SDK queues them per client
+  (``message_backlog`` deep; the oldest data message is dropped for a slow client): nothing blocks a
+  ROS callback.
 * **Time.** ``time_source`` ``auto``: while ``/clock`` runs (lockstep plant, replay), the latest
-  ``/clock`` is the server time (the ``time`` capability, broadcast at most ``max_rate_hz``) and
-  every message's log time; else (realtime plant) the wall clock. ``clock`` or ``wall`` force one.
-* **Clients.** The number of connected clients is logged on every change, published on
+  ``/clock`` is the server time (the ``time`` capability, broadcast at 50 Hz) and every message's log
+  time; else (realtime plant) the wall clock. ``clock`` or ``wall`` force one.
+* **Clients.** The number of connected clients (established TCP connections to the server, from
+  ``/proc``: the SDK's Python API has no client count) is logged on every change, published on
   ``~/client_count`` (``std_msgs/UInt32``, transient local: ``/foxglove_bridge/client_count``, as
   foxglove_bridge does) and in ``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``, every
   ``status_period_s``, with the URL, channels, subscriptions and message counters).
@@ -73,6 +77,20 @@ MAX_QOS_DEPTH = 25
 MIN_QOS_DEPTH = 10
 #: Period of the housekeeping timer: subscription requests from clients, held-back messages, time.
 HOUSEKEEPING_PERIOD_S = 0.02
+#: The node that owns the sampled subscriptions (hidden: its name starts with '_').
+SAMPLER_NODE_NAME = "_foxglove_bridge_sampler"
+
+
+def SAMPLED_QOS():  # noqa: N802 - a constant that needs rclpy
+    """Sampled topics: best effort, volatile, keep last 1 (only the newest message waits)."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.VOLATILE)
+
+
+def _ignore(_msg) -> None:
+    """Callback of the sampled subscriptions (their node is never spun: never called)."""
 TYPE_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*/(msg/)?[A-Za-z][A-Za-z0-9_]*$")
 TOPIC_RE = re.compile(r"^/?[A-Za-z~_][A-Za-z0-9_/]*$")
 
@@ -139,7 +157,8 @@ PARAMETERS = ParameterTable([
     Param("exclude", "string_array", [], "regular expressions: discovered topics matching one are not bridged",
           check=_check_regexes),
     Param("best_effort_topics", "string_array", list(DEFAULT_BEST_EFFORT),
-          "regular expressions: topics subscribed best effort (never slow their publisher); the others are "
+          "regular expressions: per-step topics, sampled (best effort, keep last 1, the newest message "
+          "max_rate_hz times a second; never slow their publisher); the others are taken one by one, "
           "reliable when every publisher is", check=_check_regexes),
     Param("max_rate_hz", "double", 50.0,
           "per topic, at most this many messages per second of wall time go to the clients (0 = all); the "
@@ -338,7 +357,7 @@ class _Bridged:
     """One bridged topic: its Foxglove channel, its (lazy) ROS subscription, its throttle."""
 
     __slots__ = ("name", "type", "cls", "channel", "sub", "blind", "clients", "throttle", "latched", "received",
-                 "forwarded", "qos")
+                 "forwarded", "qos", "sampled")
 
     def __init__(self, name, type_name, cls, channel, rate_hz):
         self.name = name
@@ -353,6 +372,7 @@ class _Bridged:
         self.latched = None
         self.received = 0
         self.forwarded = 0
+        self.sampled = False
 
 
 # ----------------------------------------------------------------------------------------------
@@ -394,8 +414,10 @@ class FoxgloveBridge(_NodeBase):
         self._events = SimpleQueue()
         self._clock_ns = None
         self._clock_rx = -math.inf             # monotonic time of the last /clock
-        self._time_throttle = Throttle(self._rate)
+        self._clock_sub = None
         self._last_broadcast = None
+        self._sampled = []                     # _Bridged topics read by the sampler (newest message)
+        self._sample_timer = None
         self._clock_was_active = None
         self._client_count = None
         self._client_check = 0
@@ -424,11 +446,19 @@ class FoxgloveBridge(_NodeBase):
             UInt32, CLIENT_COUNT_TOPIC, QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                                    durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self._UInt32 = UInt32
+        # The per-step topics (and /clock) are not taken one message at a time: their subscriptions
+        # belong to a second node that no executor spins, keep the newest message only (DDS drops
+        # the others, no Python runs for them), and are read max_rate_hz times a second.
+        from rclpy.node import Node
+
+        self._sampler = Node(SAMPLER_NODE_NAME, context=self.context, start_parameter_services=False,
+                             enable_rosout=False)
         if self._time_source != "wall":
             from rosgraph_msgs.msg import Clock
 
-            self.create_subscription(Clock, topics.CLOCK, self._on_clock,
-                                     QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT), raw=True)
+            self._clock_sub = self._sampler.create_subscription(Clock, topics.CLOCK, _ignore, SAMPLED_QOS(),
+                                                                raw=True)
+        self._set_sample_rate(self._rate)
         self._discover()
         self.create_timer(float(self.cfg["discovery_period_s"]), self._discover)
         self.create_timer(HOUSEKEEPING_PERIOD_S, self._housekeeping)
@@ -445,20 +475,57 @@ class FoxgloveBridge(_NodeBase):
             self._rate = float(changes["max_rate_hz"])
             for t in self._topics.values():
                 t.throttle.set_rate(self._rate)
-            self._time_throttle.set_rate(self._rate)
+            self._set_sample_rate(self._rate)
         return None
 
-    # -- time ---------------------------------------------------------------------------------
-    def _on_clock(self, data: bytes) -> None:
-        try:
-            ns = clock_ns_from_cdr(data)
-        except ValueError:
-            return
-        self._clock_ns = ns
-        self._clock_rx = time.monotonic()
-        if self._time_throttle.offer(self._clock_rx, ns):
-            self._broadcast_time(ns)
+    def _set_sample_rate(self, rate_hz: float) -> None:
+        if self._sample_timer is not None:
+            self.destroy_timer(self._sample_timer)
+        self._sample_timer = self.create_timer(max(1.0 / rate_hz, 1e-3) if rate_hz > 0 else HOUSEKEEPING_PERIOD_S,
+                                               self._sample)
 
+    # -- sampled topics -----------------------------------------------------------------------
+    @staticmethod
+    def _take_newest(sub):
+        """(newest raw message or None, how many were waiting)."""
+        newest, n = None, 0
+        take = sub.handle.take_message
+        while True:
+            r = take(sub.msg_type, True)
+            if r is None:
+                return newest, n
+            newest, n = r[0], n + 1
+
+    def _take_clock(self) -> None:
+        if self._clock_sub is None:
+            return
+        data, n = self._take_newest(self._clock_sub)
+        if data is not None:
+            try:
+                self._clock_ns = clock_ns_from_cdr(data)
+                self._clock_rx = time.monotonic()
+            except ValueError:
+                pass
+
+    def _sample(self) -> None:
+        """The newest message of every sampled topic (at most one per topic per call)."""
+        try:
+            self._take_clock()
+            if not self._sampled:
+                return
+            ts = self.now_ns()
+            for t in self._sampled:
+                data, n = self._take_newest(t.sub)
+                if data is not None:
+                    t.received += n
+                    t.channel.log(data, log_time=ts)
+                    t.forwarded += 1
+        except Exception:  # noqa: BLE001
+            if not self.context.ok():
+                return  # shutting down
+            raise
+
+    # -- time ---------------------------------------------------------------------------------
     def _clock_active(self) -> bool:
         if self._time_source == "wall" or self._clock_ns is None:
             return False
@@ -548,14 +615,24 @@ class FoxgloveBridge(_NodeBase):
     def _subscribe_ros(self, t: _Bridged) -> None:
         from rclpy.qos import DurabilityPolicy
 
+        if self._rate > 0 and any(rx.search(t.name) for rx in self._best_effort):
+            qos = SAMPLED_QOS()
+            t.sub = self._sampler.create_subscription(t.cls, t.name, _ignore, qos, raw=True)
+            t.blind, t.qos, t.latched, t.sampled = False, qos, None, True
+            self._sampled.append(t)
+            return
         qos, blind = self._qos_for(t)
         t.sub = self.create_subscription(t.cls, t.name, self._callback(t), qos, raw=True)
-        t.blind, t.qos = blind, qos
+        t.blind, t.qos, t.sampled = blind, qos, False
         t.latched = deque(maxlen=qos.depth) if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else None
 
     def _unsubscribe_ros(self, t: _Bridged) -> None:
         if t.sub is not None:
-            self.destroy_subscription(t.sub)
+            if t.sampled:
+                self._sampled.remove(t)
+                self._sampler.destroy_subscription(t.sub)
+            else:
+                self.destroy_subscription(t.sub)
             t.sub = None
         t.throttle.pending = None
         t.latched = None
@@ -603,18 +680,16 @@ class FoxgloveBridge(_NodeBase):
                 if item is not None:
                     t.channel.log(item[0], log_time=item[1])
                     t.forwarded += 1
+            self._take_clock()
             active = self._clock_active()
             if active != self._clock_was_active:
                 self._clock_was_active = active
                 self.get_logger().info("server time: /clock" if active else
                                        "server time: the wall clock" + (" (no /clock for "
                                        f"{self._clock_timeout:g} s)" if self._clock_ns is not None else ""))
-            if active:
-                ns = self._time_throttle.due(now)
-                if ns is not None:
-                    self._broadcast_time(ns)
-            elif self._time_throttle.offer(now, None):
-                self._broadcast_time(self.now_ns())
+            ns = self.now_ns()
+            if ns != self._last_broadcast:
+                self._broadcast_time(ns)
             self._update_clients()
         except Exception:  # noqa: BLE001
             if not self.context.ok():
@@ -636,7 +711,8 @@ class FoxgloveBridge(_NodeBase):
                 if t.sub is None:
                     self._subscribe_ros(t)
                     self.get_logger().info(f"client {client} subscribed to {t.name}: subscribing to ROS "
-                                           f"({_qos_text(t.qos)})")
+                                           f"({_qos_text(t.qos)}"
+                                           + (f", sampled at {self._rate:g} Hz)" if t.sampled else ")"))
                 elif t.latched:
                     for data, ts in list(t.latched):  # the cached latched messages for the new client
                         t.channel.log(data, log_time=ts)
@@ -712,6 +788,10 @@ class FoxgloveBridge(_NodeBase):
             except Exception:  # noqa: BLE001
                 pass
             self._server = None
+        sampler = getattr(self, "_sampler", None)
+        if sampler is not None:
+            sampler.destroy_node()
+            self._sampler = None
         return super().destroy_node()
 
 
