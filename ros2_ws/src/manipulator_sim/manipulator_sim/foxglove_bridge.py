@@ -52,6 +52,7 @@ import importlib
 import math
 import os
 import re
+import socket
 import struct
 import sys
 import threading
@@ -75,7 +76,8 @@ DEFAULT_BEST_EFFORT = (r"(^|/)(joint_states|joint_torques|joint_torques_stamped|
 CLIENT_COUNT_TOPIC = "~/client_count"
 MAX_QOS_DEPTH = 25
 MIN_QOS_DEPTH = 10
-#: Period of the housekeeping timer: subscription requests from clients, held-back messages, time.
+#: Period of the bridge's one timer when max_rate_hz is 0 (else 1 / max_rate_hz): sampled topics,
+#: subscription requests from clients, held-back messages, the server time.
 HOUSEKEEPING_PERIOD_S = 0.02
 #: The node that owns the sampled subscriptions (hidden: its name starts with '_').
 SAMPLER_NODE_NAME = "_foxglove_bridge_sampler"
@@ -305,9 +307,9 @@ class _Listener:
 
 
 def count_connected_clients(port: int):
-    """The number of TCP connections this process has accepted on ``port`` that are established
-    (Linux ``/proc``): the WebSocket clients of a server in this process. None where ``/proc`` is not
-    available.
+    """The number of connected TCP sockets of this process whose local port is ``port``: the clients
+    of a server in this process (its listening socket has no peer and is not counted). Looks at the
+    process's own file descriptors (Linux ``/proc/self/fd``); None where that is not available.
 
     foxglove-sdk's Python API has no client count or connect callback, and its "Registered client"
     log records cannot be used: forwarding the SDK's Rust log records to Python makes its threads
@@ -315,32 +317,27 @@ def count_connected_clients(port: int):
     message (seen here), so the bridge switches that forwarding off.
     """
     try:
-        inodes = set()
-        for fd in os.listdir("/proc/self/fd"):
-            try:
-                link = os.readlink(f"/proc/self/fd/{fd}")
-            except OSError:
-                continue
-            if link.startswith("socket:["):
-                inodes.add(link[8:-1])
+        fds = os.listdir("/proc/self/fd")
     except OSError:
         return None
     n = 0
-    found = False
-    for path in ("/proc/net/tcp", "/proc/net/tcp6"):
+    for fd in fds:
         try:
-            with open(path) as f:
-                lines = f.read().splitlines()[1:]
-        except OSError:
+            if not os.readlink(f"/proc/self/fd/{fd}").startswith("socket:"):
+                continue
+            s = socket.socket(fileno=os.dup(int(fd)))  # a duplicate: closing it leaves the socket alone
+        except (OSError, ValueError):
             continue
-        found = True
-        for line in lines:
-            fields = line.split()
-            # sl local_address rem_address st ... inode (field 9); state 01 = ESTABLISHED
-            if len(fields) > 9 and fields[3] == "01" and fields[9] in inodes \
-                    and int(fields[1].rsplit(":", 1)[1], 16) == port:
+        try:
+            if s.type == socket.SOCK_STREAM and s.family in (socket.AF_INET, socket.AF_INET6) \
+                    and s.getsockname()[1] == port:
+                s.getpeername()          # OSError (ENOTCONN) for the listening socket
                 n += 1
-    return n if found else None
+        except OSError:
+            pass
+        finally:
+            s.close()
+    return n
 
 
 def quiet_sdk_logging() -> None:
@@ -420,7 +417,7 @@ class FoxgloveBridge(_NodeBase):
         self._sample_timer = None
         self._clock_was_active = None
         self._client_count = None
-        self._client_check = 0
+        self._client_check = -math.inf
         self._subscribing_clients = {}         # client id -> number of channels
 
         quiet_sdk_logging()
@@ -461,7 +458,6 @@ class FoxgloveBridge(_NodeBase):
         self._set_sample_rate(self._rate)
         self._discover()
         self.create_timer(float(self.cfg["discovery_period_s"]), self._discover)
-        self.create_timer(HOUSEKEEPING_PERIOD_S, self._housekeeping)
         self.create_timer(float(self.cfg["status_period_s"]), self._publish_status)
         self._update_clients(force=True)
         self.get_logger().info(
@@ -481,8 +477,8 @@ class FoxgloveBridge(_NodeBase):
     def _set_sample_rate(self, rate_hz: float) -> None:
         if self._sample_timer is not None:
             self.destroy_timer(self._sample_timer)
-        self._sample_timer = self.create_timer(max(1.0 / rate_hz, 1e-3) if rate_hz > 0 else HOUSEKEEPING_PERIOD_S,
-                                               self._sample)
+        self._tick_period = max(1.0 / rate_hz, 1e-3) if rate_hz > 0 else HOUSEKEEPING_PERIOD_S
+        self._sample_timer = self.create_timer(self._tick_period, self._tick)
 
     # -- sampled topics -----------------------------------------------------------------------
     @staticmethod
@@ -507,19 +503,20 @@ class FoxgloveBridge(_NodeBase):
             except ValueError:
                 pass
 
-    def _sample(self) -> None:
-        """The newest message of every sampled topic (at most one per topic per call)."""
+    def _tick(self) -> None:
+        """max_rate_hz times a second (50 Hz when unlimited): the newest message of every sampled topic,
+        then the housekeeping."""
         try:
             self._take_clock()
-            if not self._sampled:
-                return
-            ts = self.now_ns()
-            for t in self._sampled:
-                data, n = self._take_newest(t.sub)
-                if data is not None:
-                    t.received += n
-                    t.channel.log(data, log_time=ts)
-                    t.forwarded += 1
+            if self._sampled:
+                ts = self.now_ns()
+                for t in self._sampled:
+                    data, n = self._take_newest(t.sub)
+                    if data is not None:
+                        t.received += n
+                        t.channel.log(data, log_time=ts)
+                        t.forwarded += 1
+            self._housekeeping()
         except Exception:  # noqa: BLE001
             if not self.context.ok():
                 return  # shutting down
@@ -672,29 +669,25 @@ class FoxgloveBridge(_NodeBase):
 
     # -- housekeeping: client events, held-back messages, time, client count ------------------
     def _housekeeping(self) -> None:
-        try:
-            self._drain_events()
-            now = time.monotonic()
-            for t in self._topics.values():
+        """Client (un)subscriptions, held-back messages, the server time, the client count."""
+        self._drain_events()
+        now = time.monotonic()
+        for t in self._topics.values():
+            if t.throttle.pending is not None:
                 item = t.throttle.due(now)
                 if item is not None:
                     t.channel.log(item[0], log_time=item[1])
                     t.forwarded += 1
-            self._take_clock()
-            active = self._clock_active()
-            if active != self._clock_was_active:
-                self._clock_was_active = active
-                self.get_logger().info("server time: /clock" if active else
-                                       "server time: the wall clock" + (" (no /clock for "
-                                       f"{self._clock_timeout:g} s)" if self._clock_ns is not None else ""))
-            ns = self.now_ns()
-            if ns != self._last_broadcast:
-                self._broadcast_time(ns)
-            self._update_clients()
-        except Exception:  # noqa: BLE001
-            if not self.context.ok():
-                return  # shutting down
-            raise
+        active = self._clock_active()
+        if active != self._clock_was_active:
+            self._clock_was_active = active
+            self.get_logger().info("server time: /clock" if active else
+                                   "server time: the wall clock" + (" (no /clock for "
+                                   f"{self._clock_timeout:g} s)" if self._clock_ns is not None else ""))
+        ns = self.now_ns()
+        if ns != self._last_broadcast:
+            self._broadcast_time(ns)
+        self._update_clients()
 
     def _drain_events(self) -> None:
         while True:
@@ -730,9 +723,10 @@ class FoxgloveBridge(_NodeBase):
                     self.get_logger().info(f"no client subscribes to {t.name}: ROS subscription removed")
 
     def _update_clients(self, force: bool = False) -> None:
-        self._client_check += 1
-        if not force and self._client_check % 5:  # every 0.1 s
+        now = time.monotonic()
+        if not force and now - self._client_check < 0.2:  # every 0.2 s
             return
+        self._client_check = now
         n = count_connected_clients(self.port)
         if n is None:  # no /proc: the clients that subscribe to something
             n = len(self._subscribing_clients)
