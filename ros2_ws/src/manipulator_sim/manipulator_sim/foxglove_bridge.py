@@ -18,7 +18,7 @@ What it does, in the way of the C++ ``foxglove_bridge``:
 * **Lazy subscriptions.** A ROS subscription exists only while a client subscribes to its channel
   (nothing is received, and no publisher slowed, for topics nobody looks at).
 * **Throttling, per topic, to ``max_rate_hz`` messages per second of wall time** (default 50: a
-  browser keeps up; the per-step topics arrive at 1-3 kHz). The per-step topics (``best_effort_topics``:
+  browser keeps up; the per-step topics arrive at 1-3 kHz). The per-step topics (``sampled_topics``:
   the episode topics, also namespaced ones, and ``/clock``) are *sampled*: their subscriptions (best
   effort, keep last 1) belong to a second node that no executor spins, so the messages in between
   are dropped inside DDS and no Python runs for them; a timer takes the newest message of each
@@ -70,9 +70,9 @@ SUBPROTOCOL = "foxglove.sdk.v1"
 DEFAULT_TOPICS = (topics.JOINT_STATES, topics.JOINT_TORQUES, topics.JOINT_TORQUES_STAMPED, topics.REFERENCE,
                   topics.TRACKING_ERROR, topics.ARM_MARKERS, topics.PLANT_TIMING, topics.TUNING_PROGRESS,
                   topics.ROBOT_DESCRIPTION)
-#: Subscribed best effort by default: the per-step topics (and /clock), so a slow bridge never slows
-#: the plant or the controller; throttled to max_rate_hz anyway.
-DEFAULT_BEST_EFFORT = (r"(^|/)(joint_states|joint_torques|joint_torques_stamped|reference|tracking_error|clock)$",)
+#: Sampled by default: the per-step topics (also namespaced, e.g. /pid/train_ic1/joint_states) and
+#: /clock: best effort, keep last 1, the newest message max_rate_hz times a second.
+DEFAULT_SAMPLED = (r"(^|/)(joint_states|joint_torques|joint_torques_stamped|reference|tracking_error|clock)$",)
 CLIENT_COUNT_TOPIC = "~/client_count"
 MAX_QOS_DEPTH = 25
 MIN_QOS_DEPTH = 10
@@ -158,7 +158,7 @@ PARAMETERS = ParameterTable([
     Param("discovery_period_s", "double", 1.0, "period of the graph check (s)", range=(0.05, 3600.0)),
     Param("exclude", "string_array", [], "regular expressions: discovered topics matching one are not bridged",
           check=_check_regexes),
-    Param("best_effort_topics", "string_array", list(DEFAULT_BEST_EFFORT),
+    Param("sampled_topics", "string_array", list(DEFAULT_SAMPLED),
           "regular expressions: per-step topics, sampled (best effort, keep last 1, the newest message "
           "max_rate_hz times a second; never slow their publisher); the others are taken one by one, "
           "reliable when every publisher is", check=_check_regexes),
@@ -397,7 +397,7 @@ class FoxgloveBridge(_NodeBase):
 
         self._foxglove = foxglove
         self._exclude = [re.compile(r) for r in self.cfg["exclude"]]
-        self._best_effort = [re.compile(r) for r in self.cfg["best_effort_topics"]]
+        self._sampled_rx = [re.compile(r) for r in self.cfg["sampled_topics"]]
         self._wanted = {}                      # configured name -> type or None
         for spec in self.cfg["topics"]:
             name, type_name = parse_topic_spec(spec)
@@ -607,12 +607,12 @@ class FoxgloveBridge(_NodeBase):
     # -- ROS subscriptions (only while a client subscribes) -----------------------------------
     def _qos_for(self, t: _Bridged):
         infos = [i.qos_profile for i in self.get_publishers_info_by_topic(t.name)]
-        return subscription_qos(infos, best_effort=any(rx.search(t.name) for rx in self._best_effort))
+        return subscription_qos(infos, best_effort=any(rx.search(t.name) for rx in self._sampled_rx))
 
     def _subscribe_ros(self, t: _Bridged) -> None:
         from rclpy.qos import DurabilityPolicy
 
-        if self._rate > 0 and any(rx.search(t.name) for rx in self._best_effort):
+        if self._rate > 0 and any(rx.search(t.name) for rx in self._sampled_rx):
             qos = SAMPLED_QOS()
             t.sub = self._sampler.create_subscription(t.cls, t.name, _ignore, qos, raw=True)
             t.blind, t.qos, t.latched, t.sampled = False, qos, None, True

@@ -115,7 +115,7 @@ def test_topic_specs():
 
 @pytest.mark.parametrize("name,value", [("port", 70000), ("port", -1), ("host", ""), ("host", "a b"),
                                         ("max_rate_hz", -1.0), ("time_source", "gps"), ("exclude", ["("]),
-                                        ("topics", ["bad name"]), ("best_effort_topics", ["[x"]),
+                                        ("topics", ["bad name"]), ("sampled_topics", ["[x"]),
                                         ("discovery_period_s", 0.0)])
 def test_invalid_parameters_are_refused_naming_them(name, value):
     with pytest.raises(ConfigError) as exc:
@@ -129,7 +129,7 @@ def test_defaults():
     assert set(v["topics"]) == {topics.JOINT_STATES, topics.JOINT_TORQUES, topics.JOINT_TORQUES_STAMPED,
                                 topics.REFERENCE, topics.TRACKING_ERROR, topics.ARM_MARKERS, topics.PLANT_TIMING,
                                 topics.TUNING_PROGRESS, topics.ROBOT_DESCRIPTION}
-    be = [re.compile(r) for r in v["best_effort_topics"]]
+    be = [re.compile(r) for r in v["sampled_topics"]]
     for t in (*topics.EPISODE_TOPICS, "/pid/train_ic1/joint_states", topics.CLOCK):
         assert any(r.search(t) for r in be), t
     for t in (topics.ROBOT_DESCRIPTION, topics.ARM_MARKERS, topics.TUNING_PROGRESS, "/joint_states_x"):
