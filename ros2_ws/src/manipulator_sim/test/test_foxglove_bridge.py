@@ -506,6 +506,32 @@ def test_client_count_is_reported(graph):
         probe.close()
 
 
+def test_robot_description_reaches_every_client_once_published(graph):
+    """Published once, transient local (as the plant will): a client that subscribes later gets it too."""
+    from manipulator_sim import urdf
+
+    probe = _RosProbe()
+    clients = []
+    try:
+        pub = probe.node.create_publisher(type(urdf.robot_description_message()), topics.ROBOT_DESCRIPTION,
+                                          urdf.robot_description_qos())
+        pub.publish(urdf.robot_description_message())
+        probe.until(lambda: False, 0.5)
+        for _ in range(2):   # one after the other: the second subscribes after the first got it
+            c = FoxgloveClient(graph["bridge"].port)
+            clients.append(c)
+            assert c.until(lambda: topics.ROBOT_DESCRIPTION in c.channels, 10)
+            decode = decoder_from_advertisement(c.channels[topics.ROBOT_DESCRIPTION])
+            c.subscribe(topics.ROBOT_DESCRIPTION)
+            assert c.until(lambda: len(c.received(topics.ROBOT_DESCRIPTION)) >= 1, 15), graph["bridge"].text()[-1500:]
+            assert decode(c.received(topics.ROBOT_DESCRIPTION)[0][1]).data == urdf.urdf_xml()
+        probe.node.destroy_publisher(pub)
+    finally:
+        for c in clients:
+            c.close()
+        probe.close()
+
+
 def test_bad_client_frames_leave_the_bridge_running(graph):
     port = graph["bridge"].port
     good = FoxgloveClient(port)
