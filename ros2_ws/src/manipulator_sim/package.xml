@@ -19,6 +19,11 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- foxglove_bridge needs foxglove-sdk (PyPI only, no rosdep key: pip install foxglove-sdk) -->
+  <!-- sim.launch.py (ROS installs: launch and robot_state_publisher are not on PyPI) -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-sympy</test_depend>
   <test_depend>python3-hypothesis</test_depend>
