@@ -177,14 +177,15 @@ class PlantNode(Node):
 
     # -- publishing ----------------------------------------------------------------------------
     def _publish_robot_description(self) -> None:
-        try:
-            from .urdf import ROBOT_DESCRIPTION_QOS, robot_description_message
-        except ImportError:  # pragma: no cover - the URDF module is optional
-            return
-        self._description_pub = self.create_publisher(type(robot_description_message(self.cfg.arm_params)),
-                                                      topics.relative(topics.ROBOT_DESCRIPTION),
-                                                      ROBOT_DESCRIPTION_QOS)
-        self._description_pub.publish(robot_description_message(self.cfg.arm_params, self.cfg.frame_id))
+        """The arm's URDF (from this plant's arm parameters), once, transient local: a subscriber that
+        comes later (robot_state_publisher, the Foxglove bridge) still gets it."""
+        from std_msgs.msg import String
+
+        from .urdf import robot_description_message, robot_description_qos
+
+        self._description_pub = self.create_publisher(String, topics.relative(topics.ROBOT_DESCRIPTION),
+                                                      robot_description_qos())
+        self._description_pub.publish(robot_description_message(self.cfg.arm_params))
 
     def _stamp(self, stamp) -> None:
         """Set ``stamp`` to the step's time: simulated (lockstep) or wall (realtime)."""

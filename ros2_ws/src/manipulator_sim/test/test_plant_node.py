@@ -398,6 +398,27 @@ def test_lockstep_plain_only_client_steps_once_per_command(log_dir):
         assert p.stop() == 0
 
 
+def test_robot_description_is_latched_for_late_subscribers(lockstep_plant, client):
+    """The plant publishes its URDF once on robot_description (transient local): a subscriber that
+    comes later still gets it, and it is the URDF of the plant's arm parameters."""
+    from std_msgs.msg import String
+
+    from manipulator_sim.urdf import robot_description_qos, urdf_xml
+
+    got = []
+    sub = client.node.create_subscription(String, "robot_description", got.append, robot_description_qos())
+    try:
+        assert client.spin_until(lambda: got, 10.0), "no robot_description for a late subscriber"
+        text = got[0].data
+        assert text.lstrip().startswith("<?xml") and "<robot" in text
+        body = lambda t: t[t.index("<robot"):]  # noqa: E731 - the header comment names the source
+        assert body(text) == body(urdf_xml(ARM)), "not the URDF of the plant's arm"
+        client.spin_for(0.3)
+        assert len(got) == 1, "published more than once"
+    finally:
+        client.node.destroy_subscription(sub)
+
+
 def test_lockstep_sigint_exits_cleanly(lockstep_plant):
     rc = lockstep_plant.stop()
     assert rc == 0
