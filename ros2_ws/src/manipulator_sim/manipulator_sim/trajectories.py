@@ -201,22 +201,25 @@ _TYPES = {"smooth_sinusoid": SmoothSinusoid, "sinusoid": Sinusoid, "quintic": Qu
 
 
 def trajectory_from_dict(d: dict, source: str = "trajectory") -> Trajectory:
-    """Build a trajectory from a mapping with a ``type`` and that type's fields."""
+    """Build a trajectory from a mapping with a ``type`` and that type's fields; every problem is a
+    ``ValueError`` starting with ``source``."""
     if not isinstance(d, dict) or "type" not in d:
         raise ValueError(f"{source}: expected a mapping with a 'type' ({', '.join(_TYPES)})")
     kind = d["type"]
-    if kind not in _TYPES:
-        raise ValueError(f"{source}: unknown trajectory type '{kind}' (known: {', '.join(_TYPES)})")
+    if not isinstance(kind, str) or kind not in _TYPES:
+        raise ValueError(f"{source}: unknown trajectory type {kind!r} (known: {', '.join(_TYPES)})")
     cls = _TYPES[kind]
-    fields = {k: v for k, v in d.items() if k != "type"}
+    fields = {str(k): v for k, v in d.items() if k != "type"}
     allowed = set(cls.__dataclass_fields__) - {"name"}
     extra = set(fields) - allowed - {"name"}
     if extra:
         raise ValueError(f"{source}: unknown field(s) {sorted(extra)} for type '{kind}' "
                          f"(allowed: {sorted(allowed)})")
+    if "name" in fields and not isinstance(fields["name"], str):
+        raise ValueError(f"{source}: field 'name' must be a string, got {fields['name']!r}")
     try:
         return cls(**fields)
-    except TypeError as exc:
+    except (TypeError, ValueError) as exc:
         raise ValueError(f"{source}: {exc}") from None
 
 
@@ -227,6 +230,8 @@ def load_trajectory(spec) -> Trajectory:
         return spec
     if isinstance(spec, dict):
         return trajectory_from_dict(spec)
+    if spec is not None and not isinstance(spec, (str, bytes)) and not hasattr(spec, "__fspath__"):
+        raise ValueError(f"trajectory must be a name, a YAML file or a mapping, got {spec!r}")
     if spec in (None, "", "default"):
         return default_trajectory()
     if isinstance(spec, str) and spec in NAMED_TRAJECTORIES:
