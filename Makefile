@@ -19,7 +19,7 @@ test: setup
 	  python -m pytest -c pytest.ini $(PYTEST_ARGS)
 
 reproduce: setup
-	@$(ENV) python tools/reproduce.py
+	@$(ENV) ros2 run cooa_study reproduce
 
 bench: setup
 	@$(ENV) python tools/bench_plant && python tools/bench_engine

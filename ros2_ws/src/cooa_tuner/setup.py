@@ -19,7 +19,7 @@ setup(
     zip_safe=True,
     maintainer="manipulator developers",
     maintainer_email="dev@example.com",
-    description="Coot optimization algorithm, the batch episode engine, the episode service, tuning, evaluation, MCAP recording, replay and the report.",
+    description="Coot optimization algorithm, the batch episode engine, the episode service, tuning, evaluation, MCAP recording and replay.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
@@ -28,7 +28,6 @@ setup(
             "evaluate = cooa_tuner.evaluate:main",
             "record = cooa_tuner.record:main",
             "replay = cooa_tuner.replay:main",
-            "report = cooa_tuner.report:main",
         ],
     },
 )

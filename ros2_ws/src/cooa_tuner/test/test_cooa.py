@@ -396,22 +396,4 @@ def test_ask_tell_misuse():
         opt.ask()
 
 
-# ---------------------------------------------------------------------------- tools/compare_optimizers
-def test_compare_optimizers_same_budget():
-    import importlib.machinery
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[4] / "tools" / "compare_optimizers"
-    loader = importlib.machinery.SourceFileLoader("compare_optimizers", str(path))
-    spec = importlib.util.spec_from_loader("compare_optimizers", loader)
-    mod = importlib.util.module_from_spec(spec)
-    loader.exec_module(mod)
-    res = mod.compare(shifted_positive, [(0.0, 10.0)] * 5, budget=600, seeds=range(2), population=20,
-                      cooa_variants={"COOA[batch]": {"leader_evaluation": "batch"}})
-    assert set(res) == {"COOA", "DE", "random", "COOA[batch]"}
-    for name, r in res.items():
-        assert r["nfev"] == [600], name
-        assert r["best"] <= r["median"] <= r["worst"] and len(r["finals"]) == 2
-    assert res["COOA"]["median"] < res["random"]["median"]
-    assert "COOA[batch]" in mod.format_table("t", res)
+# The compare_optimizers smoke test moved with the tool to ros2_ws/src/cooa_study/test/test_compare_optimizers.py.

@@ -1,0 +1,1 @@
+"""The paper study: reproduce, the report with statistics, the optimizer comparison (no rclpy)."""

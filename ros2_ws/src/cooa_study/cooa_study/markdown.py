@@ -1,0 +1,478 @@
+"""The report as markdown: a plain-language summary first, then every table with its tests, the search
+boxes, convergence, the optimizer comparison, figures, assumptions and inputs.
+
+:func:`write_report` writes ``<out>/report.md`` and ``<out>/figures/*.png`` from a
+:class:`~cooa_study.results.StudyResults` and the paper's reference values.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import statistics as st
+from . import tables as tb
+from .figures import plot_comparison, plot_convergence, plot_scenario, simulate_episodes, check_episode
+from .paper import PaperReference, load_paper_reference
+from .results import StudyResults
+
+SCENARIO_ORDER = ("train_ic1", "train_ic2", "initial_condition", "disturbance", "mass_change", "all")
+TARGET_SHARE = 0.10
+
+
+def md_table(t: tb.Table) -> list:
+    esc = lambda s: str(s).replace("|", "\\|")  # noqa: E731
+    lines = ["| " + " | ".join(map(esc, t.header)) + " |", "|" + "|".join("---" for _ in t.header) + "|"]
+    lines += ["| " + " | ".join(map(esc, r)) + " |" for r in t.rows]
+    return lines
+
+
+def _rel(p) -> str:
+    try:
+        return str(Path(p).resolve().relative_to(Path.cwd().resolve()))
+    except (ValueError, OSError):
+        return str(p)
+
+
+def _pair_txt(pair, ref) -> str:
+    return f"{ref.name(pair[0])} < {ref.name(pair[1])}"
+
+
+def _p_of(pw, a, b) -> str:
+    for p in pw:
+        if {p.a, p.b} == {a, b}:
+            return f"Holm p = {p.p_holm:.3f}"
+    return ""
+
+
+# ----------------------------------------------------------------------------------------------
+# The plain-language summary
+# ----------------------------------------------------------------------------------------------
+
+def findings(results: StudyResults, ref: PaperReference, alpha: float = st.ALPHA) -> dict:
+    """``{"scale": [...], "holds": [...], "contradicted": [...], "undecided": [...], "baseline": [...],
+    "boxes": [...], "optimizers": [...], "absolute": [...]}`` -- sentences for the summary."""
+    out = {k: [] for k in ("scale", "holds", "contradicted", "undecided", "baseline", "absolute", "boxes",
+                           "optimizers")}
+    seeds = results.seeds()
+    per_c = {c: len(results.of(c)) for c in results.controllers()}
+    pops = {r.population for r in results.runs}
+    its = {r.iterations for r in results.runs}
+    paper_scale = pops == {ref.population} and its == {ref.iterations}
+    out["scale"].append(
+        f"{len(results.runs)} tuning runs: " + ", ".join(f"{ref.name(c)} {n}" for c, n in per_c.items())
+        + f" seed(s) ({', '.join(map(str, seeds))}), population {', '.join(map(str, sorted(p for p in pops if p is not None))) or '?'}, "
+        f"{', '.join(map(str, sorted(i for i in its if i is not None))) or '?'} iterations"
+        + (" -- the paper's scale (100 x 500)." if paper_scale else
+           f" -- **below the paper's scale ({ref.population} x {ref.iterations}): a smoke run, not a reproduction.**"))
+    missing = [c for c in ref.controllers if c not in per_c]
+    if missing:
+        out["scale"].append(f"The study lacks the paper's controller(s) {', '.join(missing)}.")
+    n_min = min(per_c.values()) if per_c else 0
+    if n_min:
+        pmin = st.minimum_p(n_min, n_min)
+        out["undecided"].append(
+            f"With {n_min} seeds per controller the smallest two-sided exact p of a rank test is {pmin:.4f} "
+            f"(complete separation of the two samples); after Holm's correction over the "
+            f"{math.comb(len(per_c), 2)} pairs of a table only (nearly) complete separations can reach {alpha:g}.")
+    names = {c: ref.name(c) for c in [*results.controllers(), *ref.controllers]}
+    for num in ("3", "4", "5", "6", "7", "8"):
+        pt = ref.table(num)
+        vals = tb.scenario_values(results, pt.scenario)
+        if len([c for c in vals if c in ref.controllers]) < 2:
+            continue
+        pw = st.pairwise_tests(vals, alpha, results.controllers())
+        v = tb.paper_verdict(pw, pt, ref)
+        what = f"Table {num} ({pt.scenario})"
+        if v["hold"]:
+            out["holds"].append(f"{what}: " + "; ".join(f"{_pair_txt(p, ref)} ({_p_of(pw, *p)})" for p in v["hold"])
+                                + (" -- the paper's ranking from its text" if pt.lost else ""))
+        if v["contradicted"]:
+            out["contradicted"].append(
+                f"{what}: the paper has " + "; ".join(
+                    f"{_pair_txt(p, ref)}, ours is significantly the reverse ({_p_of(pw, *p)})" for p in v["contradicted"]))
+        if v["undecided"]:
+            med = {c: float(np.median(vals[c])) for c in vals}
+            parts = []
+            for a, b in v["undecided"]:
+                agrees = med[a] < med[b]
+                parts.append(f"{_pair_txt((a, b), ref)} ({'our medians agree' if agrees else 'our medians are the reverse'}, "
+                             f"{_p_of(pw, a, b)})")
+            out["undecided"].append(f"{what}: " + "; ".join(parts))
+        if "pid" in vals:
+            sig = [p for p in pw if "pid" in (p.a, p.b) and p.significant]
+            if sig:
+                out["baseline"].append(f"{what}: " + "; ".join(
+                    f"{names[p.better]} < {names[p.b if p.better == p.a else p.a]} ({'Holm p = %.3f' % p.p_holm})"
+                    for p in sig))
+        if pt.values is not None:
+            ratios = [np.median(vals[c]) / pt.values[c] for c in ref.controllers if c in vals
+                      and math.isfinite(np.median(vals[c]))]
+            if ratios:
+                out["absolute"].append(f"{what}: our median ITSE is {min(ratios):.3g}x to {max(ratios):.3g}x the paper's")
+    if "pid" in per_c and not out["baseline"]:
+        out["baseline"].append("No ordering between the PID baseline and an NN controller is significant in any table.")
+    bh = tb.bound_hits_table(results, ref, TARGET_SHARE).info["worst"]
+    met = [c for c, w in bh.items() if not math.isnan(w) and w <= TARGET_SHARE]
+    not_met = [c for c, w in bh.items() if not math.isnan(w) and w > TARGET_SHARE]
+    if met:
+        out["boxes"].append("At most 10 % of the parameters within 0.1 % of an arbitrary bound on every seed: "
+                            + ", ".join(f"{ref.name(c)} (worst seed {bh[c]:.1%})" for c in met) + ".")
+    if not_met:
+        out["boxes"].append("**Target missed** (more than 10 % at an arbitrary bound on some seed): "
+                            + ", ".join(f"{ref.name(c)} (worst seed {bh[c]:.1%})" for c in not_met)
+                            + "; see the widen check below.")
+    wc = results.widen_check or {}
+    for c, w in (wc.get("controllers") or {}).items():
+        if w.get("verdict"):
+            out["boxes"].append(f"Widen check, {ref.name(c)}: {w['verdict']}")
+    cmp_ = results.comparison
+    if cmp_ and cmp_.get("methods"):
+        out["optimizers"] += comparison_sentences(cmp_, alpha)
+    return out
+
+
+def comparison_sentences(cmp_: dict, alpha: float = st.ALPHA) -> list:
+    """One sentence per method against COOA (the origin-shifted COOA runs get their own sentence)."""
+    m = cmp_["methods"]
+    if "COOA" not in m:
+        return []
+    out = []
+    base = np.asarray([np.inf if v is None else v for v in m["COOA"]["finals"]], float)
+    for name, r in m.items():
+        if name == "COOA" or name.startswith("COOA, origin"):
+            continue
+        v = np.asarray([np.inf if x is None else x for x in r["finals"]], float)
+        t = st.mann_whitney(base, v)
+        mb, mv = np.median(base), np.median(v)
+        rel = "lower than" if mb < mv else "higher than" if mb > mv else "equal to"
+        sig = "significant" if t.pvalue < alpha else "not significant"
+        out.append(f"COOA's median final training cost ({mb:.3e}) is {rel} {name}'s ({mv:.3e}); exact "
+                   f"Mann-Whitney p = {t.pvalue:.3f} ({sig} at {alpha:g}, unadjusted; Holm-adjusted in the section below)")
+    ob = cmp_.get("origin_bias") or {}
+    if ob.get("result"):
+        out.append("Origin bias: " + ob["result"].removeprefix("Result: "))
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+# Episodes for the figures
+# ----------------------------------------------------------------------------------------------
+
+def _load_episodes_fn():
+    try:
+        from manipulator_recording import load_episodes  # noqa: F401
+        return load_episodes
+    except ImportError:
+        try:
+            from cooa_tuner.recording import load_episodes
+            return load_episodes
+        except ImportError:
+            return None
+
+
+def median_episodes(results: StudyResults, episodes: str = "engine", log=print) -> tuple:
+    """``({controller: {scenario: episode}}, {controller: source})`` of each controller's median run.
+    ``episodes="engine"`` (default): re-simulated by the batch engine from the run's ``x`` (deterministic:
+    the numbers of results.json, checked by the honesty test; about a second). ``"recording"``: read from
+    the run's recording (``run.extra["recording"]``, ``load_episodes``) where it exists and is readable
+    (slow: a 6-scenario recording takes a minute to decode), else the engine. ``"none"``: no episodes."""
+    eps, src = {}, {}
+    if episodes == "none":
+        return eps, src
+    for c in results.controllers():
+        r = results.median_run(c)
+        rec = r.extra.get("recording")
+        if episodes == "recording" and rec and Path(rec).exists():
+            fn = _load_episodes_fn()
+            if fn is not None:
+                try:
+                    raw = fn(str(rec))
+                    eps[c] = {s: check_episode(e, f"recording '{rec}', scenario '{s}'") for s, e in raw.items()}
+                    src[c] = f"recording `{_rel(rec)}` (seed {r.seed}, the median run)"
+                    continue
+                except Exception as exc:  # noqa: BLE001 -- a broken recording: fall back, and say so
+                    log(f"report: {c}: recording {rec} not read ({exc}); re-simulating")
+        scen = [s for s in SCENARIO_ORDER if s in r.itse] or list(SCENARIO_ORDER)
+        eps[c] = simulate_episodes(c, r.x, scen, r.derivative_start)
+        src[c] = f"re-simulated by the batch engine from `x` of seed {r.seed} (the median run)"
+    return eps, src
+
+
+# ----------------------------------------------------------------------------------------------
+# The report
+# ----------------------------------------------------------------------------------------------
+
+def _bounds_summary(results: StudyResults, c: str) -> str:
+    r = results.of(c)[0]
+    per = {}
+    for i, n in enumerate(r.names):
+        j, _, p = n.partition(".")
+        if j != "joint1":
+            continue
+        lo, hi = r.bounds[i]
+        kinds = "/".join("A" if a else "S" for a in r.arbitrary[i])
+        scale = " log" if r.log is not None and r.log[i] else ""
+        per.setdefault(f"[{lo:g}, {hi:g}]{scale} ({kinds})", []).append(p)
+    src = f" (bounds file `{r.bounds_file}`)" if r.bounds_file else " (the package defaults)"
+    return "; ".join(f"{' '.join(ps)}: {k}" for k, ps in per.items()) + src
+
+
+def write_report(results: StudyResults, out_dir, ref: PaperReference | None = None, episodes: str = "engine",
+                 inputs=(), log=None) -> Path:
+    """Write ``report.md`` and ``figures/`` into ``out_dir``; returns the report's path."""
+    log = log or (lambda m: print(m, file=sys.stderr))
+    ref = ref or load_paper_reference()
+    out_dir = Path(out_dir)
+    fig_dir = out_dir / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    t0 = time.monotonic()
+    names = {c: ref.name(c) for c in [*results.controllers(), *ref.controllers]}
+    f = findings(results, ref)
+    L = ["# Reproduction report: NN-enhanced PID controllers of a three-link arm tuned by COOA", ""]
+    L += [f"Generated by `ros2 run cooa_study report` from "
+          + (", ".join(f"`{_rel(p)}`" for p in inputs) or f"`{_rel(results.path)}`")
+          + f". Paper: `shared/paper.md`, section 6 (Tables 3-8, Figs. 7-11); its values are read from "
+            f"`cooa_study/data/paper_reference.yaml` as printed. Every number labelled *ours* comes from the "
+            f"study results; *paper* values are transcriptions.", ""]
+    L += ["## Summary", ""]
+    L += [f"- {s}" for s in f["scale"]]
+    L += ["", "**What holds against the paper** (the paper's pairwise ordering, significant in ours after Holm's "
+              "correction):", ""]
+    L += [f"- {s}" for s in f["holds"]] or ["- Nothing: no pairwise ordering of the paper is significant in ours."]
+    L += ["", "**What does not hold** (ours significantly the reverse of the paper's ordering):", ""]
+    L += [f"- {s}" for s in f["contradicted"]] or ["- Nothing is significantly contradicted."]
+    L += ["", "**What these seeds cannot decide** (the paper's orderings that are not significant in ours):", ""]
+    L += [f"- {s}" for s in f["undecided"]] or ["- Nothing: every ordering of the paper is decided."]
+    L += ["", "**The PID baseline** (not in the paper; significant orderings against the NN controllers):", ""]
+    L += [f"- {s}" for s in f["baseline"]] or ["- No PID baseline in this study."]
+    L += ["", "**Absolute values** (not comparable: the paper's arm masses, search ranges and its summing of "
+              "joints and starts are lost or unstated; see the assumptions):", ""]
+    L += [f"- {s}" for s in f["absolute"]] or ["- -"]
+    L += ["", "**Search boxes**:", ""] + ([f"- {s}" for s in f["boxes"]] or ["- no bound-hit data"])
+    if f["optimizers"]:
+        L += ["", "**COOA against the field** (nn_pipd training fitness, same budget):", ""]
+        L += [f"- {s}" for s in f["optimizers"]]
+    L += [""]
+    # --- statistics
+    L += ["## How the statistics are made", "",
+          "Each controller is tuned once per seed; every table gives, per controller, the median and the "
+          "min-max over the seeds, the paper's value beside it, the rank of the controller on each seed (seed "
+          "k of every controller compared) and the rank of the medians. A diverged episode counts as +inf "
+          "(it ranks last) and is marked.",
+          "",
+          "Pairwise tests: for each table's scenario and each pair of controllers, the two-sided "
+          "**Mann-Whitney U test with its exact null distribution** (`scipy.stats.mannwhitneyu(method=\"exact\")`) "
+          "on the per-seed ITSE; where the pooled values have ties, the exact permutation test of the same U "
+          "(all splits enumerated). **Multiple comparisons**: Holm's step-down correction within each table "
+          "(the family = the pairs of one table, 6 with four controllers); an ordering is *significant* when "
+          "its Holm-adjusted p is below 0.05. Tables are separate questions (as in the paper) and are not "
+          "corrected against each other; the raw p is printed too.", ""]
+    # --- tables
+    sections = [("3", "Table 3 -- training (nominal plant, ITSE summed over both training starts)"),
+                ("4", "Table 4 -- time response from train_ic2 (0.15, -0.55, -0.85) rad"),
+                ("5", "Table 5 -- initial condition (0.2, -0.5, -0.8) rad"),
+                ("6", "Table 6 -- disturbance sin(100 t) N m on all joints, 2-6 s"),
+                ("7", "Table 7 -- link-3 mass +10 % (plant only)"),
+                ("8", "Table 8 -- all effects together")]
+    for num, heading in sections:
+        pt = ref.table(num)
+        if not tb.scenario_values(results, pt.scenario):
+            continue
+        L += [f"## {heading}", ""]
+        if num == "3":
+            L += ["ITSE = sum_k t_k sum_j e_j(k)^2 h (rad^2 s^2) per episode, summed over train_ic1 and train_ic2; "
+                  "sign changes = slope sign changes of the three torque commands over both starts; J = ITSE + "
+                  "rho C0, rho = 1e-8 (eq. 133), the tuning cost (`best_cost`). The paper prints NN+PID and "
+                  "ELNN-PID as `x10.5`, read as 1e-5.", ""]
+            t = tb.itse_table(results, ref, num)
+        elif num == "4":
+            L += ["The paper's Table 4 values are lost; its ranking is from the text: "
+                  f"{pt.ranking_source}. Definitions (ours, `cooa_tuner.metrics`, on the tracking error of "
+                  "each joint): rise time from |e| <= 0.9 |e0| to |e| <= 0.1 |e0|; overshoot = the largest "
+                  "excursion past zero in % of |e0|; settling time = the first time after which |e| stays within "
+                  "2 % of |e0|; '-' where never reached.", ""]
+            t = tb.time_response_table(results, ref)
+        else:
+            if pt.lost:
+                L += [f"The paper's Table {num} values are lost; its ranking is from the text: {pt.ranking_source}.", ""]
+            if pt.readings:
+                L += ["Read as: " + "; ".join(f"{ref.name(c)} `{pt.printed.get(c, '')}` as {r}"
+                                              for c, r in pt.readings.items()) + ".", ""]
+            if pt.note:
+                L += [f"The paper: {pt.note}.", ""]
+            t = tb.itse_table(results, ref, num)
+        L += md_table(t) + [""]
+        if num == "4":
+            vals = t.info["values"]
+            L += [f"By the episode's ITSE (median over seeds): ours {tb.order_string(t.info['rank_nn'], names, t.info['rank_nn'])}"
+                  f" (with the baseline: {tb.order_string(t.info['rank_all'], names, t.info['rank_all'])}); paper "
+                  f"{tb.order_string(pt.ranking, names, pt.ranking)} (text).", ""]
+        tt = tb.tests_table(results, ref, pt.scenario)
+        L += [f"Pairwise tests on the per-seed ITSE of `{pt.scenario}`"
+              + (" (train_ic1 + train_ic2)" if pt.scenario == "training" else "") + ":", ""]
+        L += md_table(tt) + [""]
+    # --- overview
+    ov = tb.ranking_overview(results, ref)
+    if ov.rows:
+        L += ["## Rankings per table", "",
+              "Best first by the median over seeds; 'significant orderings' are the pairs whose Holm-adjusted p "
+              "is below 0.05; the last column counts the paper's three pairwise orderings of its controllers.", ""]
+        L += md_table(ov) + [""]
+    # --- bounds
+    bh = tb.bound_hits_table(results, ref, TARGET_SHARE)
+    L += ["## Search boxes: parameters at a bound", "",
+          "Per run, the parameters within 0.1 % of the range (in search coordinates, log10 for log-scaled "
+          "ranges) from an ARBITRARY end (a scale we chose) and from a STRUCTURAL end (a sign, stability or "
+          "normalization requirement, argued in `docs/controllers.md`), by "
+          "`nn_pid_controller.bounds.SearchSpace.bound_hits`. Target: at most 10 % of each controller's "
+          "parameters at an arbitrary end, on every seed.", ""]
+    L += md_table(bh) + [""]
+    wc = results.widen_check
+    if wc and wc.get("controllers"):
+        L += ["### Widen check", "", wc.get("description", ""), ""]
+        rows = []
+        for c, w in wc["controllers"].items():
+            rows.append([tb.label(c, ref), str(w.get("seed", "-")),
+                         ", ".join(f"{k}: {v[0]} -> {v[1]}" for k, v in (w.get("widened") or {}).items()) or "-",
+                         tb.fmt(w.get("best_cost"), ".4e"), w.get("baseline", "-"), w.get("ranking", "-"),
+                         w.get("verdict", "-")])
+        L += md_table(tb.Table(["Controller", "seed", "widened ends", "training cost J (widened)",
+                                "training cost J of the study's seeds (median [min, max])", "ranking", "verdict"],
+                               rows)) + [""]
+    elif any(not math.isnan(w) and w > TARGET_SHARE for w in bh.info["worst"].values()):
+        L += ["No widen check in these results (run `ros2 run cooa_study reproduce --widen-check`).", ""]
+    # --- convergence
+    L += ["## Convergence", ""]
+    hist = {c: [r.history for r in results.of(c) if r.history is not None] for c in results.controllers()}
+    hist = {c: h for c, h in hist.items() if h}
+    if hist:
+        try:
+            plot_convergence(hist, fig_dir / "convergence.png", names)
+            L += ["Best training cost J per COOA iteration of every seed: the median over seeds (line) and the "
+                  "min-max band, log scale.", "", "![COOA convergence](figures/convergence.png)", ""]
+        except ValueError as exc:
+            L += [f"No convergence figure: {exc}.", ""]
+    else:
+        L += ["No tuning histories in the results: no convergence figure.", ""]
+    # --- optimizers
+    cmp_ = results.comparison
+    if cmp_ and cmp_.get("methods"):
+        L += comparison_section(cmp_, fig_dir)
+    # --- figures
+    L += ["## Figures of the median runs", ""]
+    eps, src = median_episodes(results, episodes, log)
+    scen_all = [s for s in SCENARIO_ORDER if any(s in e for e in eps.values())]
+    if not scen_all:
+        L += ["No trajectories asked for (`--episodes none`): no scenario figures.", ""]
+    for s in scen_all:
+        ep = {c: e[s] for c, e in eps.items() if s in e}
+        pt = ref.by_scenario(s)
+        fig_no = pt.figure if pt is not None else None
+        title = f"{s}" + (f": {pt.title}" if pt is not None else "") + (f" (cf. paper Fig. {fig_no})" if fig_no else "")
+        plot_scenario(s, ep, fig_dir / f"scenario_{s}.png", title, names)
+        L += [f"### {s}" + (f" (cf. paper Fig. {fig_no})" if fig_no else ""), "",
+              f"Reference (dashed) and actual theta1..3, torque commands, end-effector path and error norm of "
+              f"each controller's median run: {', '.join(names.get(c, c) for c in ep)}.", "",
+              f"![{s}](figures/scenario_{s}.png)", ""]
+    if src:
+        L += ["Trajectory sources:", ""] + [f"- {names.get(c, c)}: {v}" for c, v in src.items()] + [""]
+    # --- assumptions
+    L += assumptions_section(results, ref)
+    # --- runs and wall time
+    L += ["## Tuning runs", ""] + md_table(tb.runs_table(results, ref)) + [""]
+    meta = results.study or {}
+    if meta.get("wall_s"):
+        w = meta["wall_s"]
+        L += [f"Study wall time (`ros2 run cooa_study reproduce`): **{tb.fmt_duration(w.get('total'))}**"
+              + (f" over {meta['invocations']} invocation(s)" if meta.get("invocations") else "")
+              + (f"; machine: {meta['machine']}" if meta.get("machine") else "") + ". Phases: "
+              + ", ".join(f"{k} {tb.fmt_duration(v)}" for k, v in w.items() if k != "total") + ".", ""]
+    L += ["", f"_Report written in {time.monotonic() - t0:.1f} s._", ""]
+    path = out_dir / "report.md"
+    path.write_text("\n".join(L))
+    return path
+
+
+def comparison_section(cmp_: dict, fig_dir: Path) -> list:
+    m = cmp_["methods"]
+    L = ["## COOA against the field on the tuning problem", ""]
+    L += [cmp_.get("description", ""), ""]
+    rows, finals = [], {}
+    base = m.get("COOA")
+    base_v = np.asarray([np.inf if v is None else v for v in base["finals"]], float) if base else None
+    names = list(m)
+    raw_p = {}
+    for name in names:
+        if name == "COOA" or base is None:
+            continue
+        v = np.asarray([np.inf if x is None else x for x in m[name]["finals"]], float)
+        raw_p[name] = st.mann_whitney(base_v, v).pvalue
+    # Holm over the comparisons of COOA with the other methods; the origin-shifted COOA is its own question
+    field_ = [k for k in raw_p if not k.startswith("COOA, origin")]
+    adj = dict(zip(field_, st.holm([raw_p[k] for k in field_])))
+    adj.update({k: raw_p[k] for k in raw_p if k not in adj})
+    for name in names:
+        r = m[name]
+        v = np.asarray([np.inf if x is None else x for x in r["finals"]], float)
+        finals[name] = v
+        s = st.summarize(v)
+        nfev = sorted(set(r.get("nfev", [])))
+        secs = r.get("seconds") or []
+        test = "-" if name == "COOA" else (f"p = {raw_p[name]:.4f} (Holm {adj[name]:.4f})" if name in field_
+                                           else f"p = {raw_p[name]:.4f} (origin-bias question, not in the Holm family)")
+        rows.append([name, tb.fmt_summary(s, ".4e"), ", ".join(map(str, r.get("seeds", cmp_.get("seeds", [])))),
+                     (str(nfev[0]) if len(nfev) == 1 else f"{nfev[0]}-{nfev[-1]}") if nfev else "-",
+                     tb.fmt_duration(float(np.median(secs))) if secs else "-", test,
+                     r.get("settings", "")])
+    L += md_table(tb.Table(["method", "final training cost J: median [min, max]", "seeds", "evaluations per run",
+                            "wall time per run (median)", "vs COOA: exact Mann-Whitney, two-sided", "settings"],
+                           rows)) + [""]
+    try:
+        plot_comparison(finals, fig_dir / "optimizers.png",
+                        f"{cmp_.get('controller', '')} training fitness, budget {cmp_.get('budget')} evaluations")
+        L += ["![optimizers](figures/optimizers.png)", ""]
+    except ValueError:
+        pass
+    ob = cmp_.get("origin_bias")
+    if ob:
+        L += ["### COOA's origin bias on this problem", "", ob.get("description", ""), ""]
+        if ob.get("result"):
+            L += [ob["result"], ""]
+    return L
+
+
+def assumptions_section(results: StudyResults, ref: PaperReference) -> list:
+    L = ["## Assumptions that differ from the paper", ""]
+    try:
+        from manipulator_sim.dynamics import ArmParams
+
+        arm = ArmParams()
+        L += [f"- **Arm parameters** (the paper's Table 1 is lost): point masses {list(arm.masses)} kg, link lengths "
+              f"{list(arm.lengths)} m (confirmed by the test path's start, below), gravity {arm.gravity} m/s^2."]
+    except ImportError:
+        pass
+    L += ["- **Test path**: lost from our copy, recovered from the authors' follow-up on the same arm (Oleiwi, "
+          "Mohamed, Azar et al., IJOCTA 15(4), 2025, eqs. 76-78): theta_r = (sin(0.2 pi t), sin(0.2 pi t - pi/4), "
+          "sin(0.2 pi t - pi/2)) rad (`manipulator_sim.trajectories`, `paper`); 10 s at 1 ms, torques saturated "
+          "at +/-200 N m.",
+          "- **Search ranges** (the paper's Table 2 is lost), as used by the runs (per joint; S = structural "
+          "end, A = arbitrary end):"]
+    for c in results.controllers():
+        L += [f"  - {ref.name(c)}: {_bounds_summary(results, c)}"]
+    ds = sorted({r.derivative_start for r in results.runs})
+    L += ["- **Objective**: ITSE summed over the three joints (discrete, h = 1 ms) and, in training, over the two "
+          "starts; J = ITSE + 1e-8 C0. The paper does not say how it sums joints or starts.",
+          f"- **Derivative start**: {', '.join(ds)} for every controller (`nn_pid_controller.controllers."
+          "DERIVATIVE_START`; `first_error`: e(-1) = e(0), no derivative kick at t = 0).",
+          "- **Feedback linearization**: u = theta_r'' + V (eq. 87 prints -V); the controller's model is nominal.",
+          "- **PID baseline**: not in the paper; tuned by the same COOA with the same budget, to show what the "
+          "networks add.",
+          "- **COOA details** the paper leaves open: the authors' `COOT.m` (`docs/cooa.md`).", ""]
+    return L
+
+
+__all__ = ["write_report", "findings", "md_table", "median_episodes", "comparison_sentences"]

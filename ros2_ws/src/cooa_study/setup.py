@@ -1,0 +1,30 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "cooa_study"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    package_data={package_name: ["data/*.yaml"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/data", glob(package_name + "/data/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="manipulator developers",
+    maintainer_email="dev@example.com",
+    description="The paper's study: reproduce (five seeds), the report with statistics, and the optimizer comparison.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "report = cooa_study.report:main",
+            "reproduce = cooa_study.reproduce:main",
+            "compare_optimizers = cooa_study.compare_optimizers:main",
+        ],
+    },
+)
