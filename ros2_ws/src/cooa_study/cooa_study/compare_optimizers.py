@@ -240,7 +240,9 @@ def origin_method(fraction: float) -> str:
 
 
 def _slug(name: str) -> str:
-    return "".join(ch if ch.isalnum() else "_" for ch in name).strip("_")
+    import re
+
+    return re.sub(r"[^0-9A-Za-z]+", "_", name).strip("_")
 
 
 def compare(fun, bounds, budget: int, seeds, population: int = 100, methods=("COOA", "CMA-ES", "DE", "random"),

@@ -24,53 +24,51 @@ An override keeps the kinds (structural / arbitrary) and the scale of the defaul
 Why these values
 ----------------
 
-PID baseline: the loop is e'' = -V, so V = p e + d e' gives e'' + d e' + p e = 0 with natural frequency
-sqrt(p) and damping d / (2 sqrt(p)). p in [0, 2500] covers bandwidths up to 50 rad/s, far below the
-1 kHz sampling (6283 rad/s), and d in [0, 200] includes critical damping (d = 2 sqrt(p) <= 100) and
-over-damping; i in [0, 5000] admits integral action up to the order of p * sqrt(p) / 10.
+The boxes are built so that they do not decide the result: every end is either *structural* -- a sign
+requirement, a stability requirement, or a normalization that excludes no controller -- or *arbitrary*
+and then far enough out that tuned runs do not sit on it (the target: at most 10 % of a controller's
+parameters within 0.1 % of an arbitrary end on every seed; ``cooa_study`` reports the count per run and
+``reproduce --widen-check`` re-tunes with every hit end doubled). The full argument and the exploration
+runs behind these numbers are in ``docs/controllers.md`` ("Search bounds").
 
-NN-PIPD: Near e = 0 H has slope 1 and saturates at +/-2, so the gain that gives V its size
-(10^2..10^3 rad/s^2 per rad) must sit after H: vv feed-forward in [0, 10] times w in [0, 10]. The
-inputs' K's are in [0, 10] (kp1, kp2: even the largest reaches H's knee, |x| ~ 2, only at
-|e| ~ 0.2 rad, the training errors' size), ki in [0, 20] and kd in [0, 1] (kd e' reaches the knee at
-|e'| ~ 2 rad/s). The linearized controller of a uniform sample of the box is a PID with median gains
-Kp ~ 1.2e3, Ki ~ 1.1e3, Kd ~ 58 (damping ratio ~ 0.85 on e'' = -V). The incremental output
-(98) is an integrator: without output feedback (and recurrence) the D, P and I nodes act as
-proportional, integral and double-integral terms of V, and the loop e'' = -V is
-s^4 + c2 s^2 + c1 s + c0: no s^3 term, unstable for any gains. The output feedback vv14..vv44 removes it: with
-beta = sum_j w_j vv_j4, T(k) = (1 + beta) T(k-1) + (feed-forward), so beta = -1 gives a positional
-PID and -2 < beta < 0 a stable leaky integrator. Hence vv14..vv44 in [-0.05, 0] and w in [0, 10] give
-beta in [-2, 0]; with the layer-2 self-recurrence vv13..vv43 in [0, 0.5] the output loop
-(z^2 - (1 + s + beta) z + s for equal s) stays stable for every beta in (-2(1+s), 0). Layer-1 self-
-recurrence v13..v24 in [0, 0.5] (a low-pass with DC gain <= 2), and the layer-2 -> layer-1 feedback
-v31..v42 in [-0.03, 0.03] keeps that loop's gain |vv d| <= 0.3. Feed-forward weights, K's and w are
-non-negative: H is odd, so flipping the signs of a hidden node's incoming and outgoing weights gives
-the same controller; fixing the signs removes these duplicate optima and keeps every linearized path
-gain positive, which negative feedback on e'' = -V needs.
+The sampled loop. Every controller sees e'' = -V with V held over h = 1 ms. For V = p e + d (e - e_prev)/h
+the characteristic polynomial is 2 z^3 + (a + b - 4) z^2 + (2 + a) z - b with a = p h^2, b = d h: stable
+only for d h < 2 (d < 2000) and for p h^2 < 0.686 (p < 6.86e5; no d stabilizes a larger p, computed
+from the Jury conditions; a filtered derivative only lowers that limit, an integral lowers it too). Those
+two ends are structural for the PID's p and d and for NN+PID's kp (its networks add bounded offsets and
+do not change the linear loop). Gains that span decades are searched on a log scale.
 
-NN+PID: With all network weights zero this is the PID V = kp e + ki I + kd D, whose loop is
-s^3 + kd s^2 + kp s + ki (plus the filter lag): stable iff kp kd > ki. kp in [0, 2500] (bandwidth up
-to 50 rad/s, far below 1 kHz sampling), kd in [0, 100] (critical damping at kd = 2 sqrt(kp) <= 100;
-the derivative kick kd e(0) <= 15 rad/s of joint speed at the training errors of 0.15 rad), ki in
-[0, 5000] (as the baseline PID) and n in [10, 1000] rad/s (the filter must be faster than the loop;
-n h <= 1). The network terms are bounded, |O3_i| <= sum_j |w_ij|, so they cannot destabilize a
-stable PID: they act as bounded offsets of the error, its integral and its filtered derivative
-(their accumulators N only integrate, so after a transient the offsets are nearly constant and the
-integral action absorbs them). The w range sets how large the offsets can be, and the tracking of
-random points degrades in proportion (median max|e| after 2 s over random samples: 0.0035 rad with
-w = 0, 0.029 for |w| <= 0.005, 0.052 for 0.01, 0.12 for 0.025, 0.25 for 0.05); w in [-0.01, 0.01]
-caps each offset at 0.03 (rad, rad s, rad/s). v and vv in [-1, 1]. Signs are free: a bounded additive
-term is harmless whatever its sign.
+PID baseline: p log [10, 6.9e5] (upper end: the stability limit), d log [1, 2000] (upper end: d h < 2),
+i log [1e-3, 1e7] (integral action from negligible to far beyond p d, where the loop is unstable anyway),
+i_clamp [0, 1e6] (0 = no integral action; 1e6 rad/s^2 is beyond any torque the arm can take).
 
-ELNN-PID: H has slope 1/2 at 0 and saturates at +/-1, so again the gain sits after H:
-vv in [0, 10], w in [0, 10]; kp in [0, 20], ki in [0, 100], kd in [0, 2], v in [0, 1]. A typical point
-(uniform sample) has linearized median gains Kp ~ 4.2e2, Ki ~ 2.1e3, Kd ~ 44 (Kp Kd >> Ki); ki up
-to 100 admits a triple closed-loop pole at -15 rad/s (the example file). The largest kp puts kp e at
-H's knee (|x| ~ 2) for |e| ~ 0.1 rad, the largest kd for |e'| ~ 1 rad/s. The context loops are
-C1(k) = H(N1(k-1)) + (vc + diag p) C1(k-1) and C2(k) = vv O1(k-1) + (vvc + diag pp) C2(k-1); with
-p, pp in [0, 0.9] and vc, vvc in [-0.03, 0.03] every Gershgorin disc lies inside radius 0.99, so both
-are stable over the whole box (an unstable context grows exponentially whatever the error does).
-Feed-forward signs are fixed as for NN-PIPD (the same odd-H symmetry argument).
+NN+PID: kp, ki, kd and n as the PID (kp log [10, 6.9e5] with the structural top, ki log [1e-3, 1e7], kd
+log [1, 1e4] -- the N/(s+N) filter admits more than 2/h -- n log [10, 1e4] rad/s: at n = 1e4, a =
+exp(-n h) = 4.5e-5 and the filter is gone). The network terms are bounded offsets |O3_i| <= sum_j |w_ij|:
+w in [-0.01, 0.01], v and vv in [-1, 1] (they only set how fast N1, N2 saturate H). Signs are free.
+
+NN-PIPD: the input gains kp1, kp2 [0, 100], ki [0, 200], kd [0, 10] (0 = path off: a sign end); each K
+enters only through the products K v of its two layer-1 weights (kp1 through v11 and v21, ki through
+v12 and v22, kp2 through v33 and v43, kd through v34 and v44), so v in [0, 1] is a normalization: any
+(K, v) with products up to K_hi has an equivalent point with max v <= 1, and the upper end 1 of v
+excludes no controller (structural); the limit that matters is K's upper end. The incremental output
+(98) is an integrator: without output feedback the loop has no s^3 term and is unstable for any gains;
+with beta = sum_j w_j vv_j4, T(k) = (1 + beta) T(k-1) + (feed-forward), beta = -1 is a positional PID and
+-2(1 + s) < beta < 0 a stable output loop (z^2 - (1 + s + beta) z + s, s = the layer-2 self-recurrence
+vv_j3 >= 0). Hence vv_j4 in [-0.05, 0] with w in [0, 10]: beta in [-2, 0], both ends structural (0: an
+unstable integrator beyond; -0.05: the box's worst corner at beta = -2); vv_j3 in [0, 0.9] (lower end 0
+structural: with beta down to -2 a negative s can be unstable). Layer-1 self-recurrence v13..v24 [0, 0.5]
+and the layer-2 -> layer-1 feedback v31..v42 [-0.03, 0.03] (loop gain |vv v| <= 0.3) stay as the first
+round chose them (arbitrary). Feed-forward weights vv and w: [0, 10], 0 structural (H is odd: fixing the
+signs removes duplicate optima and keeps every linearized path gain positive).
+
+ELNN-PID: kp log [1e-2, 1e5], ki log [1e-2, 1e7], kd log [1e-4, 1e3]; each enters only through the
+products with one column of v (kp through v11, v21, v31, ...), so v in [0, 1] is again a normalization
+(both ends structural) and so is the lower end of each K (a smaller product is reached with v < 1). The
+gain after H (slope 1/2, saturating at +/-1) is vv in [0, 30] times w in [0, 30], 0 structural (signs),
+the upper ends arbitrary. The context loops C1(k) = H(N1(k-1)) + (vc + diag p) C1(k-1) and
+C2(k) = vv O1(k-1) + (vvc + diag pp) C2(k-1) are stable over the whole box: p, pp <= 0.9 (structural)
+and |vc|, |vvc| <= 0.03 put every Gershgorin disc within radius 0.99.
 """
 from __future__ import annotations
 
@@ -134,42 +132,46 @@ S, A = STRUCTURAL, ARBITRARY
 # keeps a loop stable are structural where the stability argument needs exactly that end. Every
 # other end is a scale we chose (arbitrary).
 # ----------------------------------------------------------------------------------------------
+#: The sampled loop's limits (h = 1 ms): no d stabilizes p h^2 >= 0.686; d h >= 2 is unstable for every p.
+P_STABLE_MAX = 6.9e5
+D_STABLE_MAX = 2000.0
+
 PID_BOUNDS = {
-    "p": _b(0.0, 2500.0, S, A),
-    "i": _b(0.0, 5000.0, S, A),
-    "d": _b(0.0, 200.0, S, A),
-    "i_clamp": _b(0.0, 100.0, S, A),
+    "p": _b(10.0, P_STABLE_MAX, A, S, "log"),
+    "i": _b(1e-3, 1e7, A, A, "log"),
+    "d": _b(1.0, D_STABLE_MAX, A, S, "log"),
+    "i_clamp": _b(0.0, 1e6, S, A),
 }
 
 NN_PIPD_BOUNDS = {
-    "kp1": _b(0.0, 10.0, S, A), "ki": _b(0.0, 20.0, S, A), "kp2": _b(0.0, 10.0, S, A),
-    "kd": _b(0.0, 1.0, S, A),
-    **{n: _b(0.0, 1.0, S, A) for n in networks.PIPD_V_FF},
+    "kp1": _b(0.0, 100.0, S, A), "ki": _b(0.0, 200.0, S, A), "kp2": _b(0.0, 100.0, S, A),
+    "kd": _b(0.0, 10.0, S, A),
+    **{n: _b(0.0, 1.0, S, S) for n in networks.PIPD_V_FF},          # 1: normalization (the K in front)
     **{n: _b(0.0, 0.5, A, A) for n in networks.PIPD_V_SELF},
     **{n: _b(-0.03, 0.03, A, A) for n in networks.PIPD_V_FROM2},
     **{n: _b(0.0, 10.0, S, A) for n in networks.PIPD_VV_FF},
-    **{n: _b(0.0, 0.5, A, A) for n in networks.PIPD_VV_SELF},
-    **{n: _b(-0.05, 0.0, A, S) for n in networks.PIPD_VV_T},
+    **{n: _b(0.0, 0.9, S, A) for n in networks.PIPD_VV_SELF},
+    **{n: _b(-0.05, 0.0, S, S) for n in networks.PIPD_VV_T},        # beta = sum w vv_j4 in [-2, 0]
     **{n: _b(0.0, 10.0, S, A) for n in ("w1", "w2", "w3", "w4")},
 }
 
 NN_PID_BOUNDS = {
-    "kp": _b(0.0, 2500.0, S, A), "ki": _b(0.0, 5000.0, S, A), "kd": _b(0.0, 100.0, S, A),
-    "n": _b(10.0, 1000.0, A, A),
+    "kp": _b(10.0, P_STABLE_MAX, A, S, "log"), "ki": _b(1e-3, 1e7, A, A, "log"),
+    "kd": _b(1.0, 1e4, A, A, "log"), "n": _b(10.0, 1e4, A, A, "log"),
     **{n: _b(-1.0, 1.0, A, A) for n in networks.names("v", 3, 3)},
     **{n: _b(-1.0, 1.0, A, A) for n in networks.names("vv", 3, 3)},
     **{n: _b(-0.01, 0.01, A, A) for n in networks.names("w", 3, 3)},
 }
 
 ELNN_PID_BOUNDS = {
-    "kp": _b(0.0, 20.0, S, A), "ki": _b(0.0, 100.0, S, A), "kd": _b(0.0, 2.0, S, A),
-    **{n: _b(0.0, 1.0, S, A) for n in networks.names("v", 3, 3)},
+    "kp": _b(1e-2, 1e5, S, A, "log"), "ki": _b(1e-2, 1e7, S, A, "log"), "kd": _b(1e-4, 1e3, S, A, "log"),
+    **{n: _b(0.0, 1.0, S, S) for n in networks.names("v", 3, 3)},   # normalization of the K's columns
     **{n: _b(-0.03, 0.03, A, A) for n in networks.names("vc", 3, 3)},
     **{n: _b(0.0, 0.9, A, S) for n in ("p1", "p2", "p3")},
-    **{n: _b(0.0, 10.0, S, A) for n in networks.names("vv", 3, 3)},
+    **{n: _b(0.0, 30.0, S, A) for n in networks.names("vv", 3, 3)},
     **{n: _b(-0.03, 0.03, A, A) for n in networks.names("vvc", 3, 3)},
     **{n: _b(0.0, 0.9, A, S) for n in ("pp1", "pp2", "pp3")},
-    **{n: _b(0.0, 10.0, S, A) for n in ("w1", "w2", "w3")},
+    **{n: _b(0.0, 30.0, S, A) for n in ("w1", "w2", "w3")},
 }
 
 DEFAULT_BOUNDS = {"pid": PID_BOUNDS, "nn_pipd": NN_PIPD_BOUNDS, "nn_pid": NN_PID_BOUNDS,

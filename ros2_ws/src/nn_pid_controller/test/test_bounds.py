@@ -21,12 +21,13 @@ def test_every_parameter_has_one_bound_with_kinds(name):
 
 
 def test_overrides_one_parameter_or_one_joint():
-    sp = search_space("nn_pid", {"kd": (0.0, 50.0), "joint2.n": (20.0, 200.0)})
+    sp = search_space("nn_pid", {"v11": (-0.5, 0.5), "joint2.n": (20.0, 200.0)})
     names = list(sp.names)
     for j in ("joint1", "joint2", "joint3"):
-        assert sp.bounds[names.index(f"{j}.kd")].tolist() == [0.0, 50.0]
+        assert sp.bounds[names.index(f"{j}.v11")].tolist() == [-0.5, 0.5]
     assert sp.bounds[names.index("joint2.n")].tolist() == [20.0, 200.0]
-    assert sp.bounds[names.index("joint1.n")].tolist() == [10.0, 1000.0]
+    n = default_bounds("nn_pid")["n"]
+    assert sp.bounds[names.index("joint1.n")].tolist() == [n.lo, n.hi]
     with pytest.raises(ValueError, match="unknown parameter 'kq'"):
         search_space("nn_pid", {"kq": (0, 1)})
     with pytest.raises(ValueError, match="lower <= upper"):
@@ -38,8 +39,8 @@ def test_load_bounds_forms_and_errors(tmp_path):
     flat.write_text("kd: [0, 50]\njoint2.n: [20, 200]\n")
     assert load_bounds(flat) == {"kd": (0.0, 50.0), "joint2.n": (20.0, 200.0)}
     nested = tmp_path / "b.yaml"
-    nested.write_text("controller: nn_pid\nbounds: {kd: [0.0, 50.0]}\n")
-    assert load_bounds(nested, "nn_pid") == {"kd": (0.0, 50.0)}
+    nested.write_text("controller: nn_pid\nbounds: {v11: [0.0, 0.5]}\n")
+    assert load_bounds(nested, "nn_pid") == {"v11": (0.0, 0.5)}
     with pytest.raises(ValueError, match="'nn_pid' but bounds for 'pid'"):
         load_bounds(nested, "pid")
     bad = tmp_path / "c.yaml"
@@ -84,8 +85,15 @@ def test_log_scale_maps_and_counts_hits_in_search_coordinates():
     assert replace(b, lo=2.0).lo == 2.0
 
 
-def test_bound_hits_kinds():
-    sp = search_space("pid")   # p, i, d, i_clamp: lower 0 structural, upper arbitrary
+def test_bound_hits_kinds(monkeypatch):
+    import nn_pid_controller.bounds as B
+
+    # a table of its own (the machinery, not the package's values): lower 0 structural, upper arbitrary
+    monkeypatch.setitem(B.DEFAULT_BOUNDS, "pid", {"p": Bound(0.0, 2500.0, STRUCTURAL, ARBITRARY),
+                                                   "i": Bound(0.0, 5000.0, STRUCTURAL, ARBITRARY),
+                                                   "d": Bound(0.0, 200.0, STRUCTURAL, ARBITRARY),
+                                                   "i_clamp": Bound(0.0, 100.0, STRUCTURAL, ARBITRARY)})
+    sp = search_space("pid")
     x = np.array([0.0, 5000.0, 100.0, 50.0] * 3)
     hits = sp.bound_hits(x)
     assert hits["n_arbitrary"] == 3 and all(n.endswith(".i") for n in hits["arbitrary"])
@@ -96,4 +104,4 @@ def test_bound_hits_kinds():
 def test_digest_changes_with_the_box():
     a = search_space("pid").digest()
     assert a == search_space("pid").digest()
-    assert a != search_space("pid", {"p": (0.0, 3000.0)}).digest()
+    assert a != search_space("pid", {"p": (20.0, 3000.0)}).digest()

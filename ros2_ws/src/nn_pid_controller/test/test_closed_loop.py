@@ -108,20 +108,22 @@ def _episode(cid, params, x0, qr, qddr, h, arm, torque_limit, dist, max_velocity
     return True
 
 
-# Non-diverged shares measured with 300 uniform samples per controller (seed 1; train_ic2 /
-# train_ic1): nn_pipd 87 % / 87 %, nn_pid 87 % / 81 %, elnn_pid 76 % / 75 %. Here 40 samples, seed 11,
-# must give at least 60 % (24 of 40).
-@pytest.mark.parametrize("name", ["nn_pipd", "nn_pid", "elnn_pid"])
-def test_random_points_of_default_bounds_mostly_stable(name):
+# The search boxes are wide on purpose (they must not decide the tuning result, nn_pid_controller.bounds),
+# so most of their volume is unstable: non-diverged shares of uniform samples in search coordinates
+# (400 samples, seed 11, train_ic2): pid 12 %, nn_pipd 39 %, nn_pid 8 %, elnn_pid 3 %. (The first round's
+# narrow boxes gave 75-87 %.) Here 100 samples must hold at least one stable controller of each.
+@pytest.mark.parametrize("name", ["nn_pipd", "nn_pid", "elnn_pid", "pid"])
+def test_random_points_of_default_bounds_include_stable_controllers(name):
     spec = get_spec(name)
     sc = get_scenarios("train_ic2")[0]
     qr, _qdr, qddr = sc.trajectory.sample(sc.n_steps, sc.dt)
     arm = ArmParams().as_array()
-    b = search_space(spec).bounds
+    space = search_space(spec)
+    b = space.search_bounds
     rng = np.random.default_rng(11)
     n_ok = 0
-    for _ in range(40):
-        x = b[:, 0] + rng.random(spec.dim) * (b[:, 1] - b[:, 0])
+    for _ in range(100):
+        x = space.to_params(b[:, 0] + rng.random(spec.dim) * (b[:, 1] - b[:, 0]))
         n_ok += _episode(spec.cid, spec.pack(x), sc.initial_state(), qr, qddr, sc.dt, arm,
                          sc.torque_limit, NO_DISTURBANCE, sc.max_velocity)
-    assert n_ok >= 24, f"{name}: only {n_ok}/40 random points of the default bounds did not diverge"
+    assert n_ok >= 1, f"{name}: none of 100 random points of the default bounds is stable"
