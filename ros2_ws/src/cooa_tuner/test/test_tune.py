@@ -41,7 +41,8 @@ def test_uninterrupted_run_writes_everything(reference_run):
     assert res["nfev"] == POP * ITERS
     hist = np.loadtxt(out / "history.csv", delimiter=",", skiprows=1)
     assert hist.shape == (ITERS, 3)
-    assert np.all(np.diff(hist[:, 1]) <= 0)         # best cost never increases
+    h = hist[:, 1]                                   # best cost never increases (inf -> inf while all diverge)
+    assert np.all((h[1:] <= h[:-1]) | (np.isinf(h[1:]) & np.isinf(h[:-1])))
     assert hist[-1, 1] == pytest.approx(res["best_cost"], rel=1e-12)
     gains = yaml.safe_load((out / "best_gains.yaml").read_text())
     assert gains["controller"] == "pid"
