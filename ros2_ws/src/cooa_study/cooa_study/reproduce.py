@@ -285,8 +285,14 @@ def _check_box(d: Path, c, cfg, bounds_file=""):
         return
     if not isinstance(saved, dict):
         return
-    now = controller_search_space(c, str(bounds_file) if bounds_file else "").describe()["bounds"]
-    if {k: [float(a), float(b)] for k, (a, b) in saved.items()} != now:
+    space = controller_search_space(c, str(bounds_file) if bounds_file else "")
+    now = space.describe()["bounds"]                       # parameter units
+    now_search = {n: [float(a), float(b)] for n, (a, b) in zip(space.names, space.search_bounds)}
+    try:
+        saved = {k: [float(a), float(b)] for k, (a, b) in saved.items()}
+    except (TypeError, ValueError):
+        return
+    if saved != now and saved != now_search:
         raise StepFailed(f"'{rel(d, cfg['root'])}' was tuned in another search box than today's "
                          f"nn_pid_controller.bounds (+ bounds file): move it away or set REPRODUCE_OUT")
 

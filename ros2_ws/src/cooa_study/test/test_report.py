@@ -248,3 +248,32 @@ def test_a_study_directory_is_assembled_on_the_fly(small_study, tmp_path):
     md = (tmp_path / "o" / "report.md").read_text()
     assert "6 tuning runs" in md and "below the paper's scale" in md
     assert math.isfinite(float(table(parse_tables(md), "Table 3")[0]["ITSE median [min, max] (ours)"].split()[0]))
+
+
+def test_recordings_are_read_through_load_episodes(tmp_path, monkeypatch, study_kit):
+    """--episodes recording: the median run's recording through manipulator_recording.load_episodes
+    (stubbed here); a reader that fails falls back to the engine and says so."""
+    import types
+
+    from cooa_study.figures import simulate_episodes
+
+    d = study_kit.synthetic_results(["pid"], with_extras=False)
+    rec = tmp_path / "pid_seed3.mcap"
+    rec.write_bytes(b"stub")
+    for r in d["runs"]:
+        r["recording"] = str(rec)
+    f = tmp_path / "results.json"
+    f.write_text(json.dumps(d, allow_nan=False))
+    eps = simulate_episodes("pid", d["runs"][2]["x"], ["train_ic2"])
+    calls = []
+    monkeypatch.setitem(sys.modules, "manipulator_recording",
+                        types.SimpleNamespace(load_episodes=lambda p: calls.append(p) or eps))
+    assert rp.main([str(f), "-o", str(tmp_path / "o"), "--episodes", "recording"]) == 0
+    assert calls == [str(rec)]
+    md = (tmp_path / "o" / "report.md").read_text()
+    assert f"recording `{rec}` (seed 3, the median run)" in md
+    assert sorted(p.name for p in (tmp_path / "o" / "figures").glob("scenario_*.png")) == ["scenario_train_ic2.png"]
+    monkeypatch.setitem(sys.modules, "manipulator_recording",
+                        types.SimpleNamespace(load_episodes=lambda p: (_ for _ in ()).throw(OSError("bad magic"))))
+    assert rp.main([str(f), "-o", str(tmp_path / "o2"), "--episodes", "recording"]) == 0
+    assert "re-simulated by the batch engine" in (tmp_path / "o2" / "report.md").read_text()
