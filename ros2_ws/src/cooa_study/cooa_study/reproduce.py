@@ -501,6 +501,7 @@ def main(argv=None) -> int:
     os.environ["ROS_DOMAIN_ID"] = str(cfg["domain"])
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     root, out = cfg["root"], cfg["out"]
+    os.chdir(root)            # every step runs there; relative paths in configs and results are from the root
     t_start = time.monotonic()
     prev = load_meta(cfg)
     same = all(prev.get(k) == v for k, v in (("population", cfg["population"]), ("iterations", cfg["iterations"])))

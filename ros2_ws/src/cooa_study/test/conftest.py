@@ -3,7 +3,6 @@ synthetic results document with hand-chosen numbers."""
 import json
 import math
 
-import numpy as np
 import pytest
 
 SCENARIOS = ["train_ic1", "train_ic2", "initial_condition", "disturbance", "mass_change", "all"]

@@ -5,7 +5,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -13,7 +12,7 @@ import numpy as np
 import pytest
 
 from cooa_study import reproduce as rp
-from cooa_study.results import Run, assemble
+from cooa_study.results import Run
 
 ROOT = Path(__file__).resolve().parents[4]
 
