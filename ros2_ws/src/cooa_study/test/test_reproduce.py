@@ -106,8 +106,8 @@ def test_results_step_on_a_small_study(small_study, tmp_path):
         assert r.bound_hits["n_arbitrary"] + r.bound_hits["n_structural"] <= len(r.x)
         assert set(r.itse) == {"train_ic1", "train_ic2", "initial_condition", "disturbance", "mass_change", "all"}
         # the training cost of the evaluation is the tuning's best cost (same engine, same objective)
-        j = sum(r.metrics[s]["cost"] for s in ("train_ic1", "train_ic2"))
-        assert j == pytest.approx(r.best_cost, rel=1e-12)
+        j = sum(float("inf") if r.metrics[s]["cost"] is None else r.metrics[s]["cost"] for s in ("train_ic1", "train_ic2"))
+        assert j == r.best_cost or j == pytest.approx(r.best_cost, rel=1e-12)
         dst = tmp_path / f"{r.key}.yaml"
         rp.save_run_gains(r, small_study / "tune" / r.key / "best_gains.yaml", dst, {"study": "test"})
         g = load_gains(dst)
