@@ -337,7 +337,8 @@ def write_report(results: StudyResults, out_dir, ref: PaperReference | None = No
         rows = []
         for c, w in wc["controllers"].items():
             rows.append([tb.label(c, ref), str(w.get("seed", "-")),
-                         ", ".join(f"{k}: {v[0]} -> {v[1]}" for k, v in (w.get("widened") or {}).items()) or "-",
+                         ", ".join(f"{k}: [{v[0][0]:g}, {v[0][1]:g}] -> [{v[1][0]:g}, {v[1][1]:g}]"
+                                   for k, v in (w.get("widened") or {}).items()) or "-",
                          tb.fmt(w.get("best_cost"), ".4e"), w.get("baseline", "-"), w.get("ranking", "-"),
                          w.get("verdict", "-")])
         L += md_table(tb.Table(["Controller", "seed", "widened ends", "training cost J (widened)",
