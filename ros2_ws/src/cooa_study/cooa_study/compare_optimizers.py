@@ -408,11 +408,30 @@ def build_parser():
 
 
 def main(argv=None) -> int:
+    """SIGINT / SIGTERM end it with status 0 (finished runs stay in --cache-dir)."""
+    import signal
+
     if argv is None:
         from .report import strip_ros_args
 
         argv = strip_ros_args(sys.argv[1:], "compare_optimizers")
     a = build_parser().parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        return _main(a)
+    except KeyboardInterrupt:
+        print("compare_optimizers: interrupted" + (f"; finished runs are kept in {a.cache_dir}" if a.cache_dir else ""),
+              file=sys.stderr)
+        return 0
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _main(a) -> int:
     tuning = bool(a.controller)
     budget = a.budget if a.budget is not None else (10000 if tuning else 20000)
     population = a.population if a.population is not None else (100 if tuning else 50)

@@ -45,9 +45,26 @@ def strip_ros_args(argv, prog):
 
 
 def main(argv=None):
+    import signal
+
     if argv is None:
         argv = strip_ros_args(sys.argv[1:], "report")
     args = build_parser().parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        return _main(args)
+    except KeyboardInterrupt:
+        print("report: interrupted", file=sys.stderr)
+        return 0
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _main(args):
     src = Path(args.results)
     out = Path(args.output) if args.output else (src if src.is_dir() else src.parent) / "report"
     try:

@@ -205,11 +205,12 @@ def run(cmd, what, cwd, stdout_file=None):
     return dt
 
 
-def stop_child(child, grace_s=15.0):
-    """SIGINT to the step's process group, SIGKILL after ``grace_s`` (tune's checkpoint is atomic)."""
+def stop_child(child, grace_s=4.0):
+    """SIGINT to the step's process group, SIGKILL after ``grace_s`` (tune's checkpoint is atomic, so a
+    killed step loses at most its iteration in flight); reproduce itself ends within 5 s."""
     if child is None:
         return
-    for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGKILL, 5.0)):
+    for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGKILL, 1.0)):
         if child.poll() is not None:
             return
         try:
@@ -616,7 +617,7 @@ def main(argv=None) -> int:
         stop_child(_child)
         account()
         log("interrupted: run 'make reproduce' again to continue (tuning resumes from its checkpoints)")
-        return 130
+        return 0
     account()
     total = meta["wall_s"]["total"]
     here = time.monotonic() - t_start

@@ -5,6 +5,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -156,3 +157,53 @@ def test_pipeline_killed_and_resumed(tmp_path):
     assert [(r["controller"], r["seed"], r["x"], r["itse"]) for r in a["runs"]] == \
         [(r["controller"], r["seed"], r["x"], r["itse"]) for r in b["runs"]]
     assert (out / "report" / "report.md").is_file()
+
+
+def _procs_mentioning(text):
+    """pids whose command line mentions ``text`` (read from /proc; nothing is signalled)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                if text in (d / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace"):
+                    out.append(int(d.name))
+            except OSError:
+                pass
+    return out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_sigint_sigterm_end_reproduce_cleanly(tmp_path, sig):
+    """Signalled while a tuning run is in flight, reproduce stops it and exits with status 0 within 5 s,
+    without a traceback, leaving no step behind."""
+    out = tmp_path / "study"
+    env = dict(os.environ, SEEDS="1", REPRODUCE_POPULATION="6", REPRODUCE_ITERATIONS="400",
+               REPRODUCE_CONTROLLERS="pid", REPRODUCE_COMPARE="0", REPRODUCE_OUT=str(out),
+               REPRODUCE_DOMAIN_ID=os.environ.get("ROS_DOMAIN_ID", "70"))
+    p = subprocess.Popen(["ros2", "run", "cooa_study", "reproduce"], cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    ck = out / "tune" / "pid_seed1" / "checkpoint.pkl"
+    t_end = time.monotonic() + 120
+    while not ck.exists() and time.monotonic() < t_end and p.poll() is None:
+        time.sleep(0.1)
+    assert ck.exists(), p.communicate(timeout=30)
+    t0 = time.monotonic()
+    p.send_signal(sig)
+    stdout, stderr = p.communicate(timeout=30)
+    assert time.monotonic() - t0 < 5.0
+    assert p.returncode == 0, stderr[-2000:]
+    assert "Traceback" not in stderr and "interrupted" in stdout
+    time.sleep(1.0)
+    assert _procs_mentioning(str(out)) == []
+
+
+def test_sigterm_ends_compare_optimizers_cleanly():
+    p = subprocess.Popen([sys.executable, "-m", "cooa_study.compare_optimizers", "--functions", "sphere",
+                          "--budget", "100000000", "--population", "50", "--seed-list", "1"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGTERM)
+    _, stderr = p.communicate(timeout=30)
+    assert time.monotonic() - t0 < 5.0 and p.returncode == 0
+    assert "Traceback" not in stderr and "interrupted" in stderr
