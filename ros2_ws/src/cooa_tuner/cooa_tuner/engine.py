@@ -5,14 +5,32 @@ Each episode runs, per 1 ms step k (t_k = k h):
     e_k = theta_r(t_k) - theta_k;  V_k = controller(e_k);  tau_k = sat(D(theta)(theta_r'' + V) + P + R + G)
     x_{k+1} = plant_step(x_k, tau_k, t_k)           (saturation, disturbance, RK4)
 
-by calling exactly the functions the ROS nodes call (``nn_pid_controller.feedback.control_step`` and
-``manipulator_sim.dynamics.plant_step``), inside ``numba.prange`` over episodes. It accumulates the
-objective of eq. 133 on the fly (ITSE = sum_k t_k sum_j e_j(k)^2 h; C0 = slope sign changes of the three
-torque commands; J = ITSE + rho C0), so memory grows with N x M, not with the number of steps, unless
-trajectories are asked for (``record=True``).
+by calling exactly the functions the ROS nodes call, in their lane form:
+``nn_pid_controller.feedback.control_step_lanes``, ``cooa_tuner.objective.objective_update_lanes`` and
+``manipulator_sim.dynamics.plant_step_lanes`` (the nodes call the same code with a lane of one).
+
+Lanes: the episodes of one scenario are packed in lane groups of :data:`LANES` candidates (structure of
+arrays, the lane index last), and every step function loops over the lanes innermost, so LLVM turns
+the step into SIMD code (4 doubles per AVX2 / AVX-512-at-256-bit instruction on this machine's
+``rocketlake`` tuning). Scenario-level data (reference, plant arm, disturbance, limits) are scalars per
+group. ``numba.prange`` runs over the lane groups. The last group of a scenario is padded with copies
+of its last candidate, masked out (``active = 0``). A lane that diverges stops accumulating (its
+``active`` flag drops to 0) and is restarted from the scenario's initial state, so that no NaN, Inf or
+runaway value stays in the arithmetic of its group (SIMD lanes share instructions, and NaN/denormal
+operands would only cost time there, never results); a group stops when none of its lanes is active.
+
+The objective of eq. 133 is accumulated on the fly (ITSE = sum_k t_k sum_j e_j(k)^2 h; C0 = slope sign
+changes of the three torque commands; J = ITSE + rho C0), so memory grows with N x M, not with the
+number of steps, unless trajectories are asked for (``record=True``).
 
 A diverged episode (non-finite state or torque, or |velocity| above the scenario's bound) stops, costs
 +inf and is flagged; it never raises.
+
+Why :data:`LANES` = 16: the lane loops have a compile-time trip count (the group's arrays are allocated
+with constant shape, which lets LLVM prove that the rows of one array never overlap). LLVM treats a
+loop of fewer than 16 iterations as "tiny" and refuses to vectorize it when it needs runtime alias
+checks between the group's arrays; 16 lanes pass, and fit the L1 cache (params + state of a group:
+24 KB).
 
 The compiled kernel is cached on disk (``NUMBA_CACHE_DIR``, set by ``tools/env.sh``), so only the very
 first run on a machine pays the compilation.
@@ -25,62 +43,121 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, prange
 
-from manipulator_sim.dynamics import ArmParams, plant_step
+from manipulator_sim.dynamics import ArmParams, plant_step_lanes
 from manipulator_sim.scenarios import TRAINING_SCENARIOS, Scenario, get_scenarios
-from nn_pid_controller.controllers import DEFAULT_DERIVATIVE_START, ControllerSpec, get_spec
-from nn_pid_controller.feedback import control_step
+from nn_pid_controller.controllers import DEFAULT_DERIVATIVE_START, P_MAX, S_MAX, ControllerSpec, get_spec
+from nn_pid_controller.feedback import control_step_lanes
 
-from .objective import RHO, objective_definition, objective_digest, objective_update
+from .objective import RHO, objective_definition, objective_digest, objective_update, objective_update_lanes
+
+__all__ = ["LANES", "BatchResult", "EpisodeEngine", "RHO", "make_fitness", "objective_update"]
+
+#: Episodes per lane group (see the module docstring).
+LANES = 16
+
+
+@njit(cache=True, error_model="numpy")
+def _run_group(sc, first, count, n_scen, cid, params, state0, x0, arm_plant, dist, torque_limit,
+               max_velocity, n_steps, q_ref, qdd_ref, arm_nominal, h, record,
+               itse_j, sign_changes, max_err, diverged, steps_done, rec_x, rec_tau, rec_tau_applied, rec_e):
+    """One lane group: scenario ``sc``, candidates ``first`` .. ``first + count - 1`` in lanes
+    0 .. count - 1 (the rest padding); episode index of candidate c on scenario s: c * n_scen + s.
+    The step functions are inlined here (``forceinline``), where LLVM sees the constant shapes of the
+    group's arrays and vectorizes their lane loops."""
+    x = np.empty((6, LANES))
+    xn = np.empty((6, LANES))
+    prm = np.empty((3, P_MAX, LANES))
+    st = np.empty((3, S_MAX, LANES))
+    e = np.empty((3, LANES))
+    v = np.empty((3, LANES))
+    tau = np.empty((3, LANES))
+    tau_app = np.empty((3, LANES))
+    acc = np.zeros((3, LANES))
+    emax = np.zeros((3, LANES))
+    prev_tau = np.zeros((3, LANES))
+    last_sign = np.zeros((3, LANES))
+    ok = np.empty(LANES)
+    active = np.empty(LANES)
+    c0 = np.zeros(LANES)
+    n = n_steps[sc]
+    steps = np.full(LANES, n)
+    for l in range(LANES):
+        c = first + min(l, count - 1)          # padding lanes repeat the last candidate
+        for j in range(3):
+            for i in range(P_MAX):
+                prm[j, i, l] = params[c, j, i]
+            for i in range(S_MAX):
+                st[j, i, l] = state0[j, i]
+        for i in range(6):
+            x[i, l] = x0[sc, i]
+        active[l] = 1.0 if l < count else 0.0
+    lim = torque_limit[sc]
+    vmax = max_velocity[sc]
+    arm = arm_plant[sc]
+    dst = dist[sc]
+    n_active = count
+    k = 0
+    while k < n and n_active > 0:
+        t = k * h
+        control_step_lanes(cid, prm, st, x, q_ref[sc, k], qdd_ref[sc, k], h, arm_nominal, lim, e, v, tau)
+        objective_update_lanes(k, t, h, e, tau, acc, emax, prev_tau, last_sign, active, c0)
+        n_ok = plant_step_lanes(x, tau, t, h, arm, lim, dst, vmax, xn, tau_app, ok)
+        if record:
+            for l in range(count):
+                if active[l] != 0.0:
+                    ep = (first + l) * n_scen + sc
+                    for i in range(6):
+                        rec_x[ep, k, i] = x[i, l]
+                    for j in range(3):
+                        rec_tau[ep, k, j] = tau[j, l]
+                        rec_tau_applied[ep, k, j] = tau_app[j, l]
+                        rec_e[ep, k, j] = e[j, l]
+        if n_ok < LANES:
+            for l in range(LANES):
+                if ok[l] == 0.0:
+                    if active[l] != 0.0:
+                        active[l] = 0.0
+                        steps[l] = k + 1
+                        n_active -= 1
+                    # restart the lane (masked) from the start: only finite values in the group
+                    for i in range(6):
+                        xn[i, l] = x0[sc, i]
+                    for j in range(3):
+                        for i in range(S_MAX):
+                            st[j, i, l] = state0[j, i]
+        for i in range(6):                     # (a copy, not a swap of x and xn: LLVM must see two
+            for l in range(LANES):             # distinct arrays to vectorize without alias checks)
+                x[i, l] = xn[i, l]
+        k += 1
+    for l in range(count):
+        ep = (first + l) * n_scen + sc
+        for j in range(3):
+            itse_j[ep, j] = acc[j, l]
+            max_err[ep, j] = emax[j, l]
+        sign_changes[ep] = np.int64(c0[l])
+        diverged[ep] = active[l] == 0.0
+        steps_done[ep] = steps[l]
+
 
 @njit(cache=True, parallel=True)
-def _run_batch(cid, params, state0, scen_of_ep, x0, arm_plant, dist, torque_limit, max_velocity, n_steps,
-               q_ref, qdd_ref, arm_nominal, h, record,
-               itse_j, sign_changes, max_err, diverged, steps_done,
-               rec_x, rec_tau, rec_tau_applied, rec_e):
-    n_ep = params.shape[0]
-    for ep in prange(n_ep):
-        sc = scen_of_ep[ep]
-        x = x0[sc].copy()
-        xn = np.empty(6)
-        state = state0.copy()
-        prm = params[ep]
-        e = np.empty(3)
-        v = np.empty(3)
-        tau = np.empty(3)
-        tau_app = np.empty(3)
-        prev_tau = np.zeros(3)
-        last_sign = np.zeros(3)
-        acc = np.zeros(3)
-        emax = np.zeros(3)
-        c0 = 0
-        ok = True
-        n = n_steps[sc]
-        k = 0
-        while k < n:
-            t = k * h
-            control_step(cid, prm, state, x[:3], x[3:], q_ref[sc, k], qdd_ref[sc, k], h,
-                         arm_nominal, torque_limit[sc], e, v, tau)
-            c0 += objective_update(k, t, h, e, tau, acc, emax, prev_tau, last_sign)
-            ok = plant_step(x, tau, t, h, arm_plant[sc], torque_limit[sc], dist[sc], max_velocity[sc],
-                            xn, tau_app)
-            if record:
-                for j in range(6):
-                    rec_x[ep, k, j] = x[j]
-                for j in range(3):
-                    rec_tau[ep, k, j] = tau[j]
-                    rec_tau_applied[ep, k, j] = tau_app[j]
-                    rec_e[ep, k, j] = e[j]
-            k += 1
-            if not ok:
-                break
-            for j in range(6):
-                x[j] = xn[j]
-        for j in range(3):
-            itse_j[ep, j] = acc[j]
-            max_err[ep, j] = emax[j]
-        sign_changes[ep] = c0
-        diverged[ep] = not ok
-        steps_done[ep] = k
+def _run_lanes(cid, params, state0, g_scen, g_first, g_count, n_scen, x0, arm_plant, dist, torque_limit,
+               max_velocity, n_steps, q_ref, qdd_ref, arm_nominal, h, record,
+               itse_j, sign_changes, max_err, diverged, steps_done, rec_x, rec_tau, rec_tau_applied, rec_e):
+    """``prange`` over the lane groups (:func:`lane_groups`)."""
+    for g in prange(g_scen.shape[0]):
+        _run_group(g_scen[g], g_first[g], g_count[g], n_scen, cid, params, state0, x0, arm_plant, dist,
+                   torque_limit, max_velocity, n_steps, q_ref, qdd_ref, arm_nominal, h, record,
+                   itse_j, sign_changes, max_err, diverged, steps_done, rec_x, rec_tau, rec_tau_applied, rec_e)
+
+
+def lane_groups(n_candidates: int, n_scenarios: int, lanes: int = LANES):
+    """The lane groups of a batch: (scenario, first candidate, number of candidates) per group, as
+    three int64 arrays; the candidates of each scenario in groups of ``lanes``, scenario-major within
+    each block of candidates, so that ``prange``'s contiguous chunks get similar work."""
+    starts = range(0, n_candidates, lanes)
+    g = [(s, c, min(lanes, n_candidates - c)) for c in starts for s in range(n_scenarios)]
+    a = np.array(g, dtype=np.int64).reshape(-1, 3)
+    return a[:, 0].copy(), a[:, 1].copy(), a[:, 2].copy()
 
 
 @dataclass
@@ -172,7 +249,7 @@ class EpisodeEngine:
         if X.ndim != 2 or X.shape[1] != self.spec.dim:
             raise ValueError(f"controller '{self.spec.name}' takes {self.spec.dim} parameters per "
                              f"candidate, got an array of shape {X.shape}")
-        return np.stack([self.spec.pack(x) for x in X]) if len(X) else np.zeros((0, 3, 1))
+        return np.stack([self.spec.pack(x) for x in X]) if len(X) else np.zeros((0, 3, P_MAX))
 
     def evaluate(self, X, record: bool = False) -> BatchResult:
         """Run every candidate row of ``X`` (N, dim) on every scenario. ``record=True`` also returns
@@ -180,8 +257,6 @@ class EpisodeEngine:
         P = self._pack(X)
         N, M = P.shape[0], len(self.scenarios)
         E = N * M
-        params = np.repeat(P, M, axis=0) if N else np.zeros((0, 3, P.shape[2]))
-        scen_of_ep = np.tile(np.arange(M, dtype=np.int64), N)
         T = int(self.n_steps.max()) if record else 1
         R = E if record else 1
         rec_x, rec_tau = np.zeros((R, T, 6)), np.zeros((R, T, 3))
@@ -196,9 +271,10 @@ class EpisodeEngine:
                 import numba
 
                 numba.set_num_threads(int(self.threads))
-            _run_batch(self.spec.cid, np.ascontiguousarray(params), self.state0, scen_of_ep, self.x0, self.arm_plant,
-                       self.dist, self.torque_limit, self.max_velocity, self.n_steps, self.q_ref,
-                       self.qdd_ref, self.arm_nom_vec, self.h, record, itse_j, c0, emax, div, steps,
+            g_scen, g_first, g_count = lane_groups(N, M)
+            _run_lanes(self.spec.cid, np.ascontiguousarray(P), self.state0, g_scen, g_first, g_count, M,
+                       self.x0, self.arm_plant, self.dist, self.torque_limit, self.max_velocity, self.n_steps,
+                       self.q_ref, self.qdd_ref, self.arm_nom_vec, self.h, record, itse_j, c0, emax, div, steps,
                        rec_x, rec_tau, rec_tau_app, rec_e)
         itse = itse_j.sum(axis=1)
         cost = itse + self.rho * c0

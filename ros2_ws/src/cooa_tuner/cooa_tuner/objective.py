@@ -3,41 +3,79 @@
     ITSE = sum_k t_k sum_j e_j(k)^2 h,    C0 = slope sign changes of the three torque commands,
     J = ITSE + rho C0,   rho = 1e-8
 
-:func:`objective_update` is its only implementation: the batch engine's kernel and the graph backend of
-``evaluate`` (which computes the objective from the controller's published messages) both call it.
+:func:`objective_terms` is its only implementation (one joint of one episode, scalars, branch-free);
+:func:`objective_update_lanes` runs it over a lane of episodes (the batch engine's kernel) and
+:func:`objective_update` over one episode (the graph backend of ``evaluate``, which computes the
+objective from the controller's published messages).
 """
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 #: The weight of the sign-change count in the objective (eq. 133).
 RHO = 1e-8
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True, error_model="numpy")
+def objective_terms(started, t, h, e, tau, acc, emax, prev_tau, last_sign, active):
+    """One step of the objective for one joint of one episode: returns the new ``acc`` (sum of
+    t e^2 h, ITSE), ``emax`` (max |e|), ``last_sign`` (sign of the torque's last non-zero slope, 0 =
+    none yet) and the number (0 or 1) of new slope sign changes.
+
+    A slope sign change is counted when the torque's slope changes sign between two non-zero slopes
+    (flat stretches, e.g. while saturated, are skipped); ``started`` is 0 on the first step (no slope
+    yet) and 1 after. ``active`` (1 or 0) masks a lane that no longer counts (a diverged or padding
+    lane of the engine): its totals stay as they are. Branch-free; with ``active = 1`` the same
+    operations as a plain ``acc += t e^2 h``."""
+    acc = acc + active * (t * e * e * h)
+    emax = np.maximum(emax, active * np.abs(e))
+    slope = tau - prev_tau
+    moving = started * (slope != 0.0)            # NaN counts as a non-zero slope
+    sign = 2.0 * (slope > 0.0) - 1.0             # +1 / -1 (NaN: -1)
+    change = active * moving * (last_sign != 0.0) * (sign != last_sign)
+    last_sign = last_sign + moving * (sign - last_sign)
+    return acc, emax, last_sign, change
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def objective_update_lanes(k, t, h, e, tau, acc, emax, prev_tau, last_sign, active, c0):
+    """Accumulate step k of the objective (eq. 133) in place for a lane of W episodes:
+    :func:`objective_terms` for every joint and lane. ``e``, ``tau``, ``acc``, ``emax``, ``prev_tau``,
+    ``last_sign``: (3, W); ``active``, ``c0`` (the sign-change counts, float): (W,)."""
+    started = 1.0 if k > 0 else 0.0
+    for l in range(e.shape[1]):
+        on = active[l]
+        n = 0.0
+        for j in range(3):
+            a, m, s, c = objective_terms(started, t, h, e[j, l], tau[j, l], acc[j, l], emax[j, l],
+                                         prev_tau[j, l], last_sign[j, l], on)
+            acc[j, l] = a
+            emax[j, l] = m
+            last_sign[j, l] = s
+            prev_tau[j, l] = tau[j, l]
+            n += c
+        c0[l] += n
+
+
+@njit(cache=True, error_model="numpy")
 def objective_update(k, t, h, e, tau, acc, emax, prev_tau, last_sign):
-    """Accumulate step k of the objective (eq. 133) in place and return the number of new slope sign
-    changes. ``acc`` (3,) collects t e_j^2 h per joint (ITSE), ``emax`` (3,) max |e_j|, ``prev_tau`` the
-    previous torque command, ``last_sign`` the sign of each torque's last non-zero slope (0 = none yet).
-    A slope sign change is counted when a torque's slope changes sign between two non-zero slopes
-    (flat stretches, e.g. while saturated, are skipped). The engine's kernel and the graph backend of
-    ``evaluate`` both call this function."""
-    c0 = 0
+    """Accumulate step k of the objective (eq. 133) of one episode in place and return the number of
+    new slope sign changes: :func:`objective_update_lanes` with a lane of one. ``acc`` (3,) collects
+    t e_j^2 h per joint (ITSE), ``emax`` (3,) max |e_j|, ``prev_tau`` the previous torque command,
+    ``last_sign`` the sign of each torque's last non-zero slope (0 = none yet). The engine's kernel and
+    the graph backend of ``evaluate`` both run this code."""
+    el, tl, al = np.empty((3, 1)), np.empty((3, 1)), np.empty((3, 1))
+    ml, pl, sl = np.empty((3, 1)), np.empty((3, 1)), np.empty((3, 1))
     for j in range(3):
-        ej = e[j]
-        acc[j] += t * ej * ej * h
-        a = abs(ej)
-        if a > emax[j]:
-            emax[j] = a
-        if k > 0:
-            slope = tau[j] - prev_tau[j]
-            if slope != 0.0:
-                sgn = 1.0 if slope > 0.0 else -1.0
-                if last_sign[j] != 0.0 and sgn != last_sign[j]:
-                    c0 += 1
-                last_sign[j] = sgn
-        prev_tau[j] = tau[j]
-    return c0
+        el[j, 0], tl[j, 0], al[j, 0] = e[j], tau[j], acc[j]
+        ml[j, 0], pl[j, 0], sl[j, 0] = emax[j], prev_tau[j], last_sign[j]
+    active = np.ones(1)
+    c0 = np.zeros(1)
+    objective_update_lanes(k, t, h, el, tl, al, ml, pl, sl, active, c0)
+    for j in range(3):
+        acc[j], emax[j], prev_tau[j], last_sign[j] = al[j, 0], ml[j, 0], pl[j, 0], sl[j, 0]
+    return int(c0[0])
 
 
 def objective_definition(controller: str, scenarios, arm_nominal, rho: float, derivative_start: str) -> dict:

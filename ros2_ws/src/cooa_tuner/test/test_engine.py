@@ -3,16 +3,20 @@ physical expectations, batching invariants, divergence and bad input."""
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from cooa_tuner.engine import RHO, EpisodeEngine, objective_update
+from cooa_tuner.engine import LANES, RHO, EpisodeEngine, lane_groups, objective_update
 from manipulator_sim.scenarios import get_scenarios
 from manipulator_sim.trajectories import default_trajectory, smooth_trajectory
 from nn_pid_controller.controllers import get_spec
 
 PID = np.array([400.0, 100.0, 40.0, 20.0] * 3)
+TOOLS = Path(__file__).resolve().parents[4] / "tools"   # tools/benchlib: bench/test helpers
+if str(TOOLS) not in sys.path:
+    sys.path.insert(0, str(TOOLS))
 
 
 def short(names, duration):
@@ -125,9 +129,11 @@ def test_no_trajectory_memory_unless_asked():
 
 @pytest.mark.parametrize("controller", ["pid", "nn_pipd", "nn_pid", "elnn_pid"])
 def test_compiled_kernel_equals_the_same_source_run_as_numpy(controller, tmp_path):
-    """The numba kernel and the plain-NumPy run of the same functions (NUMBA_DISABLE_JIT=1,
-    vectorized over episodes) give the same ITSE: batching/indexing of the kernel is right."""
-    from cooa_tuner.bench_support import candidates
+    """The numba kernel (lanes of 16 episodes) and the plain-NumPy run of the same step functions
+    (NUMBA_DISABLE_JIT=1, vectorized over all episodes) give the same ITSE: the lane bookkeeping
+    (grouping, padding, indexing) of the kernel is right. 3 candidates: one padded lane group per
+    scenario."""
+    from benchlib.bench_support import candidates
 
     eng = EpisodeEngine(controller, short(["train_ic1", "train_ic2"], 0.5))
     X = candidates(eng.spec, 3) * np.random.default_rng(1).uniform(0.8, 1.2, size=(3, eng.spec.dim))
@@ -136,12 +142,83 @@ def test_compiled_kernel_equals_the_same_source_run_as_numpy(controller, tmp_pat
     code = (
         "import numpy as np, sys\n"
         "from cooa_tuner.engine import EpisodeEngine\n"
-        "from cooa_tuner.numpy_reference import run_batch_numpy\n"
+        "from benchlib.numpy_reference import run_batch_numpy\n"
         "from manipulator_sim.scenarios import get_scenarios\n"
         "scs = get_scenarios(['train_ic1', 'train_ic2'])\n"
         "for s in scs: s.duration = 0.5\n"
         f"eng = EpisodeEngine('{controller}', scs)\n"
         f"np.save(sys.argv[1], run_batch_numpy(eng, np.load(sys.argv[2])))\n")
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1",
+               PYTHONPATH=os.pathsep.join([str(TOOLS), os.environ.get("PYTHONPATH", "")]))
     subprocess.run([sys.executable, "-c", code, str(tmp_path / "ref.npy"), str(tmp_path / "X.npy")],
-                   check=True, env=dict(os.environ, NUMBA_DISABLE_JIT="1"), timeout=300)
+                   check=True, env=env, timeout=300)
     np.testing.assert_allclose(itse, np.load(tmp_path / "ref.npy"), rtol=1e-12)
+
+
+def test_lane_groups_cover_every_episode_once():
+    """Hand-checked layout: 35 candidates x 2 scenarios in lanes of 16 -> candidates 0-15, 16-31,
+    32-34 for each scenario, 6 groups; with a width of 4 and 5 candidates: 4 + 1."""
+    s, f, c = lane_groups(35, 2, 16)
+    assert list(zip(s, f, c)) == [(0, 0, 16), (1, 0, 16), (0, 16, 16), (1, 16, 16), (0, 32, 3), (1, 32, 3)]
+    s, f, c = lane_groups(5, 1, 4)
+    assert list(zip(s, f, c)) == [(0, 0, 4), (0, 4, 1)]
+    for n in (1, 15, 16, 17, 100):
+        s, f, c = lane_groups(n, 3)
+        eps = sorted((int(cc) * 3 + int(ss)) for ss, ff, cn in zip(s, f, c) for cc in range(ff, ff + cn))
+        assert eps == list(range(3 * n)) and c.max() <= LANES
+
+
+def test_diverging_lanes_do_not_disturb_their_group():
+    """40 candidates (three lane groups per scenario, the last one padded) of which every 7th
+    diverges early: every candidate's result equals its result alone in the batch (a diverged lane
+    is masked and restarted, the padding never counts), the diverged ones cost +inf after fewer steps
+    than the others."""
+    eng = EpisodeEngine("pid", short(["train_ic1", "train_ic2"], 1.0))
+    rng = np.random.default_rng(4)
+    X = PID * rng.uniform(0.7, 1.3, size=(40, 12))
+    bad = np.arange(40) % 7 == 3
+    X[bad, 2::4] = 1e5                       # d h >> 2: unstable at 1 kHz (diverges after 6-654 steps)
+    res = eng.evaluate(X)
+    div = res.diverged
+    assert div[bad].sum() >= 10 and not div[~bad].any()
+    assert (res.cost[div] == np.inf).all() and (res.steps[div] < 1000).all()
+    assert (res.steps[~div] == 1000).all() and np.isfinite(res.cost[~div]).all()
+    for i in (0, 3, 10, 15, 16, 17, 38, 39):
+        one = eng.evaluate(X[i])
+        np.testing.assert_array_equal(one.itse[0], res.itse[i])
+        np.testing.assert_array_equal(one.sign_changes[0], res.sign_changes[i])
+        np.testing.assert_array_equal(one.steps[0], res.steps[i])
+        np.testing.assert_array_equal(one.max_abs_error[0], res.max_abs_error[i])
+
+
+def test_engine_equals_the_single_episode_step_functions():
+    """The lane kernel against a Python loop over the single-episode entry points the nodes call
+    (control_step, objective_update, plant_step: lanes of one): equal to 1e-12 (the same code; the
+    graph-versus-engine test checks the same through ROS)."""
+    from manipulator_sim.dynamics import plant_step
+    from nn_pid_controller.feedback import control_step
+    from nn_pid_controller.gains import default_gains_path, load_gains
+
+    for controller in ("nn_pipd", "elnn_pid"):
+        sc = short(["all"], 2.2)[0]             # disturbance from 2 s and the mass change
+        eng = EpisodeEngine(controller, [sc])
+        x_vec = load_gains(default_gains_path(controller)).vector
+        res = eng.evaluate(np.stack([x_vec * 0.9, x_vec, x_vec * 1.1]))
+        spec = eng.spec
+        params, state = spec.pack(x_vec), spec.init_state()
+        x, xn = sc.initial_state(), np.empty(6)
+        e, v, tau, ta = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+        acc, emax, prev, last = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
+        c0 = 0
+        arm = sc.plant_arm(eng.arm_nominal).as_array()
+        for k in range(sc.n_steps):
+            t = k * sc.dt
+            control_step(spec.cid, params, state, x[:3], x[3:], eng.q_ref[0, k], eng.qdd_ref[0, k], sc.dt,
+                         eng.arm_nom_vec, sc.torque_limit, e, v, tau)
+            c0 += objective_update(k, t, sc.dt, e, tau, acc, emax, prev, last)
+            assert plant_step(x, tau, t, sc.dt, arm, sc.torque_limit, sc.disturbance.as_array(),
+                              sc.max_velocity, xn, ta)
+            x[:] = xn
+        np.testing.assert_allclose(res.itse_per_joint[1, 0], acc, rtol=1e-12)
+        np.testing.assert_allclose(res.max_abs_error[1, 0], emax, rtol=1e-12)
+        assert res.sign_changes[1, 0] == c0 > 0

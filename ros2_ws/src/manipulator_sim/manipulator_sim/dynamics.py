@@ -1,17 +1,23 @@
 """Three-link planar arm with point masses at the link ends (paper section 2, eqs. 1-35).
 
-Everything here imports without rclpy. The model is written once, as numba-compiled functions on
-scalars and small float64 arrays, so that the plant node, the controller's feedback linearization and
-the batch engine (``prange`` over episodes) call the very same code:
+Everything here imports without rclpy. The model is written once, as numba functions of scalars
+(inlined into their callers), so that the plant node, the controller's feedback linearization and the
+batch engine call the very same code:
 
-* :func:`mass_matrix_into`, :func:`bias_terms`, :func:`accel` -- the model on scalars (no allocation);
-* :func:`rk4_step` -- one fixed step of classic RK4 with the torque held over the step;
-* :func:`plant_step` -- saturation, the optional external disturbance and :func:`rk4_step`: THE step of
-  the simulated plant (the node and the engine both call it).
+* :func:`mass_and_bias`, :func:`bias_terms`, :func:`accel` -- the model (eqs. 14-51);
+* :func:`rk4` -- one fixed step of classic RK4 with the torque held over the step;
+* :func:`plant` -- saturation, the optional external disturbance, :func:`rk4` and the divergence test:
+  THE step of the simulated plant, on the scalars of one episode;
+* :func:`plant_step_lanes` -- :func:`plant` over a lane of episodes of one scenario (arrays (6, W),
+  lane = column; the loop over lanes is innermost, so LLVM vectorizes it: W episodes per SIMD
+  instruction); :func:`plant_step` -- the same with a lane of one, what the plant node calls.
 
-The scalar functions use only arithmetic and NumPy ufuncs (no branch on a value), so with
-``NUMBA_DISABLE_JIT=1`` the same source runs as plain NumPy over arrays of episodes: that is the
-vectorized reference of ``tools/bench_engine``, not a second implementation.
+Vectorization needs branch-free code without calls: the trigonometric functions are the polynomials
+of :mod:`manipulator_sim.vecmath` (``math.sin`` would be a scalar libm call), the divergence test is a
+product of comparisons, and division follows IEEE (``error_model="numpy"``: no Python exception
+branch). The scalar functions use only arithmetic and NumPy ufuncs, so with ``NUMBA_DISABLE_JIT=1``
+the same source runs as plain NumPy over arrays of episodes: that is the reference of
+``tools/bench_engine``, not a second implementation.
 
 The arm is described by a float64 vector ``arm = [m1, m2, m3, l1, l2, l3, g]`` (see
 :meth:`ArmParams.as_array`). Joint angles are relative, angle 1 measured from the x axis, gravity
@@ -29,6 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
+
+from .vecmath import sin_cos
 
 # Index layout of the arm vector.
 M1, M2, M3, L1, L2, L3, GRAV = range(7)
@@ -120,15 +128,21 @@ class ArmParams:
 
 # ----------------------------------------------------------------------------------------------
 # The model on scalars. These are the only implementation of the equations of motion.
+# Every function here is arithmetic on scalars (inlined into its callers), so it runs unchanged
+# inside a loop over a lane of episodes (where LLVM turns it into SIMD code) and on NumPy arrays
+# with one entry per episode (``NUMBA_DISABLE_JIT=1``: the benchmark's plain-NumPy reference).
+# ``arm`` is indexed with the constants M1..GRAV: the arm vector, or a tuple of its 7 values (what
+# the lane loops pass, so that no memory access to it stays inside the loop), or a (7, E) array.
 # ----------------------------------------------------------------------------------------------
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _angles(q1, q2, q3):
-    """cos/sin of the joint angles and of their sums: six trigonometric calls, the sums by the
-    angle-addition identities (this is the engine's hot spot: five model evaluations per step)."""
-    c1, s1 = np.cos(q1), np.sin(q1)
-    c2, s2 = np.cos(q2), np.sin(q2)
-    c3, s3 = np.cos(q3), np.sin(q3)
+    """cos/sin of the joint angles and of their sums: three sin_cos calls (vectorizable polynomials,
+    :mod:`manipulator_sim.vecmath`), the sums by the angle-addition identities (this is the engine's
+    hot spot: five model evaluations per step)."""
+    s1, c1 = sin_cos(q1)
+    s2, c2 = sin_cos(q2)
+    s3, c3 = sin_cos(q3)
     c12 = c1 * c2 - s1 * s2
     s12 = s1 * c2 + c1 * s2
     c23 = c2 * c3 - s2 * s3
@@ -137,8 +151,9 @@ def _angles(q1, q2, q3):
     return c1, c2, c3, s2, s3, c12, c23, s23, c123
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _mass_from(c2, c3, c23, arm):
+    """D(q) (eqs. 15-24) from the cosines."""
     m2, m3 = arm[M2], arm[M3]
     l1, l2, l3 = arm[L1], arm[L2], arm[L3]
     m23 = m2 + m3
@@ -154,8 +169,9 @@ def _mass_from(c2, c3, c23, arm):
     return d11, d12, d13, d22, d23, d33
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _bias_from(w1, w2, w3, c1, s2, s3, c12, s23, c123, arm):
+    """P + R + G (eqs. 25-35) from the velocities and the trigonometric values."""
     m1, m2, m3 = arm[M1], arm[M2], arm[M3]
     l1, l2, l3, g = arm[L1], arm[L2], arm[L3], arm[GRAV]
     a = (m2 + m3) * l1 * l2 * s2
@@ -174,22 +190,22 @@ def _bias_from(w1, w2, w3, c1, s2, s3, c12, s23, c123, arm):
     return h1 + g1, h2 + g2, h3 + g3
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _mass_entries(q2, q3, arm):
     """The six distinct entries d11, d12, d13, d22, d23, d33 of D(q) (eqs. 15-24)."""
-    c2, s2 = np.cos(q2), np.sin(q2)
-    c3, s3 = np.cos(q3), np.sin(q3)
+    s2, c2 = sin_cos(q2)
+    s3, c3 = sin_cos(q3)
     return _mass_from(c2, c3, c2 * c3 - s2 * s3, arm)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def bias_terms(q1, q2, q3, w1, w2, w3, arm):
     """P + R + G (eqs. 25-35, typos fixed) at joint angles q and velocities w; a 3-tuple."""
     c1, c2, c3, s2, s3, c12, c23, s23, c123 = _angles(q1, q2, q3)
     return _bias_from(w1, w2, w3, c1, s2, s3, c12, s23, c123, arm)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def mass_and_bias(q1, q2, q3, w1, w2, w3, arm):
     """D(q)'s six entries and P + R + G with one set of trigonometric calls; a 9-tuple."""
     c1, c2, c3, s2, s3, c12, c23, s23, c123 = _angles(q1, q2, q3)
@@ -198,7 +214,7 @@ def mass_and_bias(q1, q2, q3, w1, w2, w3, arm):
     return d11, d12, d13, d22, d23, d33, h1, h2, h3
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def solve_sym3(d11, d12, d13, d22, d23, d33, b1, b2, b3):
     """Solve the symmetric 3x3 system D x = b by the adjugate (eqs. 41-51)."""
     q11 = d22 * d33 - d23 * d23
@@ -214,29 +230,17 @@ def solve_sym3(d11, d12, d13, d22, d23, d33, b1, b2, b3):
             (q13 * b1 + q23 * b2 + q33 * b3) * inv)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def accel(q1, q2, q3, w1, w2, w3, t1, t2, t3, arm):
     """Joint accelerations D(q)^-1 (tau - P - R - G) (eq. 40); a 3-tuple."""
     d11, d12, d13, d22, d23, d33, h1, h2, h3 = mass_and_bias(q1, q2, q3, w1, w2, w3, arm)
     return solve_sym3(d11, d12, d13, d22, d23, d33, t1 - h1, t2 - h2, t3 - h3)
 
 
-@njit(cache=True)
-def mass_matrix_into(q, arm, out):
-    """D(q) (eqs. 15-24) into the 3x3 array ``out``."""
-    d11, d12, d13, d22, d23, d33 = _mass_entries(q[1], q[2], arm)
-    out[0, 0], out[0, 1], out[0, 2] = d11, d12, d13
-    out[1, 0], out[1, 1], out[1, 2] = d12, d22, d23
-    out[2, 0], out[2, 1], out[2, 2] = d13, d23, d33
-
-
-@njit(cache=True)
-def rk4_step(x, tau, arm, h, out):
-    """One classic RK4 step of length ``h`` of the state ``x = [q1, q2, q3, w1, w2, w3]`` with the
-    joint torques ``tau`` held constant over the step. Writes the new state into ``out`` (which may be
-    ``x`` itself)."""
-    q1, q2, q3, w1, w2, w3 = x[0], x[1], x[2], x[3], x[4], x[5]
-    t1, t2, t3 = tau[0], tau[1], tau[2]
+@njit(cache=True, forceinline=True, error_model="numpy")
+def rk4(q1, q2, q3, w1, w2, w3, t1, t2, t3, arm, h):
+    """One classic RK4 step of length ``h`` of the state (q, w) with the torques t held constant
+    over the step; returns the new state as a 6-tuple."""
     a1, a2, a3 = accel(q1, q2, q3, w1, w2, w3, t1, t2, t3, arm)
     hh = 0.5 * h
     # k2
@@ -252,48 +256,135 @@ def rk4_step(x, tau, arm, h, out):
     z1, z2, z3 = w1 + h * c1, w2 + h * c2, w3 + h * c3
     e1, e2, e3 = accel(s1, s2, s3, z1, z2, z3, t1, t2, t3, arm)
     h6 = h / 6.0
-    out[0] = q1 + h6 * (w1 + 2.0 * v1 + 2.0 * u1 + z1)
-    out[1] = q2 + h6 * (w2 + 2.0 * v2 + 2.0 * u2 + z2)
-    out[2] = q3 + h6 * (w3 + 2.0 * v3 + 2.0 * u3 + z3)
-    out[3] = w1 + h6 * (a1 + 2.0 * b1 + 2.0 * c1 + e1)
-    out[4] = w2 + h6 * (a2 + 2.0 * b2 + 2.0 * c2 + e2)
-    out[5] = w3 + h6 * (a3 + 2.0 * b3 + 2.0 * c3 + e3)
+    return (q1 + h6 * (w1 + 2.0 * v1 + 2.0 * u1 + z1),
+            q2 + h6 * (w2 + 2.0 * v2 + 2.0 * u2 + z2),
+            q3 + h6 * (w3 + 2.0 * v3 + 2.0 * u3 + z3),
+            w1 + h6 * (a1 + 2.0 * b1 + 2.0 * c1 + e1),
+            w2 + h6 * (a2 + 2.0 * b2 + 2.0 * c2 + e2),
+            w3 + h6 * (a3 + 2.0 * b3 + 2.0 * c3 + e3))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
+def mass_matrix_into(q, arm, out):
+    """D(q) (eqs. 15-24) into the 3x3 array ``out``."""
+    d11, d12, d13, d22, d23, d33 = _mass_entries(q[1], q[2], arm)
+    out[0, 0], out[0, 1], out[0, 2] = d11, d12, d13
+    out[1, 0], out[1, 1], out[1, 2] = d12, d22, d23
+    out[2, 0], out[2, 1], out[2, 2] = d13, d23, d33
+
+
+@njit(cache=True, error_model="numpy")
+def rk4_step(x, tau, arm, h, out):
+    """One classic RK4 step of length ``h`` of the state ``x = [q1, q2, q3, w1, w2, w3]`` with the
+    joint torques ``tau`` held constant over the step (:func:`rk4`). Writes the new state into
+    ``out`` (which may be ``x`` itself)."""
+    r = rk4(x[0], x[1], x[2], x[3], x[4], x[5], tau[0], tau[1], tau[2], arm, h)
+    out[0], out[1], out[2], out[3], out[4], out[5] = r
+
+
+@njit(cache=True, forceinline=True)
 def disturbance_torque(t, dist):
-    """External torque added to every joint at time t: ``A sin(omega t)`` for t0 <= t <= t1, else 0."""
+    """External torque added to every joint at time t: ``A sin(omega t)`` for t0 <= t <= t1, else 0.
+    One value per step for every lane of a scenario (a scalar branch, ``math.sin``)."""
     if dist[D_AMP] != 0.0 and dist[D_T0] <= t <= dist[D_T1]:
         return dist[D_AMP] * math.sin(dist[D_OMEGA] * t)
     return 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def saturate(v, limit):
     """Clip to [-limit, limit]; NaN stays NaN (so a broken command makes the episode diverge)."""
     return np.minimum(np.maximum(v, -limit), limit)
 
 
+#: The largest double: |v| <= _FMAX is False exactly for NaN and +/-inf.
+_FMAX = 1.7976931348623157e308
+
+
+@njit(cache=True, forceinline=True)
+def velocity_bound(max_velocity):
+    """The bound the divergence test compares |velocity| with: max_velocity, but never above the
+    largest double, so that an infinite velocity fails it even with max_velocity = inf."""
+    return np.minimum(max_velocity, _FMAX)
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def plant(q1, q2, q3, w1, w2, w3, c1, c2, c3, d, arm, h, torque_limit, v_bound):
+    """THE plant step on scalars: saturate the commands c at +/- torque_limit, add the disturbance
+    d (sampled at the step's start, held like the command), one RK4 step; then the divergence test.
+
+    Returns the new state (6 values), the applied torques (3) and ``ok``: True while the new state
+    is finite and every |velocity| <= v_bound (:func:`velocity_bound`), branch-free."""
+    t1 = saturate(c1, torque_limit) + d
+    t2 = saturate(c2, torque_limit) + d
+    t3 = saturate(c3, torque_limit) + d
+    n1, n2, n3, n4, n5, n6 = rk4(q1, q2, q3, w1, w2, w3, t1, t2, t3, arm, h)
+    ok = ((np.abs(n1) <= _FMAX) & (np.abs(n2) <= _FMAX) & (np.abs(n3) <= _FMAX)
+          & (np.abs(n4) <= v_bound) & (np.abs(n5) <= v_bound) & (np.abs(n6) <= v_bound))
+    return n1, n2, n3, n4, n5, n6, t1, t2, t3, ok
+
+
+@njit(cache=True, forceinline=True)
+def arm_tuple(arm):
+    """The arm vector as a tuple of its 7 values (read once, before a lane loop)."""
+    return arm[0], arm[1], arm[2], arm[3], arm[4], arm[5], arm[6]
+
+
+@njit(cache=True, forceinline=True, error_model="numpy")
+def plant_step_lanes(x, tau_cmd, t, h, arm, torque_limit, dist, max_velocity, x_out, tau_applied, ok):
+    """:func:`plant` over a lane of episodes of one scenario (lane l = column l).
+
+    ``x``, ``x_out``: (6, W) states; ``tau_cmd``, ``tau_applied``: (3, W); ``ok``: (W,) float, set to
+    1.0 for a lane whose new state is valid and 0.0 for one that diverged; ``t``, ``h``, ``arm``,
+    ``torque_limit``, ``dist``, ``max_velocity`` are the scenario's (shared by the lanes).
+    Returns the number of lanes that did not diverge."""
+    d = disturbance_torque(t, dist)
+    a = arm_tuple(arm)
+    vb = velocity_bound(max_velocity)
+    n_ok = 0
+    for l in range(x.shape[1]):
+        n1, n2, n3, n4, n5, n6, t1, t2, t3, good = plant(
+            x[0, l], x[1, l], x[2, l], x[3, l], x[4, l], x[5, l],
+            tau_cmd[0, l], tau_cmd[1, l], tau_cmd[2, l], d, a, h, torque_limit, vb)
+        x_out[0, l] = n1
+        x_out[1, l] = n2
+        x_out[2, l] = n3
+        x_out[3, l] = n4
+        x_out[4, l] = n5
+        x_out[5, l] = n6
+        tau_applied[0, l] = t1
+        tau_applied[1, l] = t2
+        tau_applied[2, l] = t3
+        ok[l] = good
+        n_ok += good
+    return n_ok
+
+
 @njit(cache=True)
 def plant_step(x, tau_cmd, t, h, arm, torque_limit, dist, max_velocity, x_out, tau_applied):
-    """THE plant step: saturate the command at +/- torque_limit, add the disturbance sampled at the
-    step's start time ``t`` (zero-order hold, like the command), integrate one RK4 step.
+    """THE plant step (what the plant node calls): saturate the command at +/- torque_limit, add the
+    disturbance sampled at the step's start time ``t`` (zero-order hold, like the command), integrate
+    one RK4 step -- :func:`plant_step_lanes` with a lane of one.
 
     Writes the new state into ``x_out`` and the torque that acted on each joint into ``tau_applied``.
     Returns True while the state stays finite and every |velocity| <= max_velocity, False once the
     episode has diverged (the new state is then not to be used).
     """
-    d = disturbance_torque(t, dist)
-    for j in range(3):
-        tau_applied[j] = saturate(tau_cmd[j], torque_limit) + d
-    rk4_step(x, tau_applied, arm, h, x_out)
+    xl = np.empty((6, 1))
+    cl = np.empty((3, 1))
+    xo = np.empty((6, 1))
+    ta = np.empty((3, 1))
+    ok = np.empty(1)
     for j in range(6):
-        if not math.isfinite(x_out[j]):
-            return False
-    for j in range(3, 6):
-        if abs(x_out[j]) > max_velocity:
-            return False
-    return True
+        xl[j, 0] = x[j]
+    for j in range(3):
+        cl[j, 0] = tau_cmd[j]
+    n_ok = plant_step_lanes(xl, cl, t, h, arm, torque_limit, dist, max_velocity, xo, ta, ok)
+    for j in range(6):
+        x_out[j] = xo[j, 0]
+    for j in range(3):
+        tau_applied[j] = ta[j, 0]
+    return n_ok == 1
 
 
 @njit(cache=True)
@@ -371,11 +462,11 @@ class ThreeLinkArm:
         return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _bias_py(q, qd, arm):
     return bias_terms(q[0], q[1], q[2], qd[0], qd[1], qd[2], arm)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _accel_py(q, qd, tau, arm):
     return accel(q[0], q[1], q[2], qd[0], qd[1], qd[2], tau[0], tau[1], tau[2], arm)

@@ -1,14 +1,17 @@
 """The controller registry: names, parameter vectors, state sizes, and the compiled step.
 
 Every controller acts per joint n = 1..3 with its own parameter set (``shared/notes/paper-notes.md``).
-A controller is described by a :class:`ControllerSpec`; its step function has the form
+A controller is described by a :class:`ControllerSpec`; its step is written once, for lane l of a lane
+of episodes (``networks`` module docstring, "Lanes"):
 
-    v = step(p, s, e, h)      # p: this joint's parameters, s: this joint's state (updated in place)
+    v = step_lane(p, s, l, e, h)    # p[i, l]: parameter i, s[i, l]: state entry i (updated in place)
 
-and :func:`controller_step` dispatches on the integer id for all three joints. That step is the only
-implementation: the controller node calls it once per message, the batch engine inside its compiled
-loop. Parameters and state travel as (3, P_MAX) and (3, S_MAX) float64 arrays (rows = joints; unused
-trailing entries are ignored), so one compiled kernel serves every controller.
+:func:`controller_lanes` dispatches on the integer id and loops that step over the lanes for all three
+joints; it is the only implementation: the batch engine calls it inside its compiled loop with lanes
+of W episodes, the controller node (through :func:`controller_step` and
+``feedback.control_step``) with a lane of one. Parameters and state travel as (3, P_MAX[, W]) and
+(3, S_MAX[, W]) float64 arrays (rows = joints; unused trailing entries are ignored), so one compiled
+kernel serves every controller.
 
 The flat parameter vector that COOA tunes is joint-major: ``[joint1 params..., joint2 ..., joint3 ...]``
 with names ``joint1.kp`` etc. (:meth:`ControllerSpec.full_names`). The search bounds of every
@@ -48,21 +51,29 @@ def check_derivative_start(value: str) -> str:
     return value
 
 
-@njit(cache=True)
-def pid_step(p, s, e, h):
-    """V = p e + clamp(i * integral) + d (e - e_prev) / h for one joint; state s = [integral,
-    previous error, started flag]. Branch-free (runs vectorized over episodes without numba too)."""
-    kp, ki, kd, i_clamp = p[0], p[1], p[2], p[3]
-    first = 1.0 - s[2]                      # 1.0 on the first step with derivative_start = first_error
-    e_prev = s[1] + first * (e - s[1])
-    integral = s[0] + h * e
+@njit(cache=True, forceinline=True, error_model="numpy")
+def pid_lane(p, s, l, e, h):
+    """V = p e + clamp(i * integral) + d (e - e_prev) / h for lane l (one joint of one episode; the
+    ``networks`` convention: ``p[i, l]``, ``s[i, l]``); state = [integral, previous error, started
+    flag]. Branch-free (vectorizes over lanes, runs on NumPy arrays without numba too)."""
+    kp, ki, kd, i_clamp = p[0, l], p[1, l], p[2, l], p[3, l]
+    first = 1.0 - s[2, l]                   # 1.0 on the first step with derivative_start = first_error
+    e_prev = s[1, l] + first * (e - s[1, l])
+    integral = s[0, l] + h * e
     i_raw = ki * integral
     i_term = np.minimum(np.maximum(i_raw, -i_clamp), i_clamp)
     clamped = np.abs(i_raw) > i_clamp       # anti-windup: the integral does not grow while clamped
-    s[0] = integral - clamped * (h * e)
-    s[1] = e
-    s[2] = 1.0
+    s[0, l] = integral - clamped * (h * e)
+    s[1, l] = e
+    s[2, l] = 1.0
     return kp * e + i_term + kd * (e - e_prev) / h
+
+
+@njit(cache=True, error_model="numpy")
+def pid_step(p, s, e, h):
+    """:func:`pid_lane` for one joint: ``p`` (4,) and ``s`` (3,) contiguous 1-D arrays (``s`` is
+    updated in place); returns V."""
+    return pid_lane(p.reshape((p.size, 1)), s.reshape((s.size, 1)), 0, e, h)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -151,17 +162,39 @@ def get_spec(name: str) -> ControllerSpec:
         raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLERS)})") from None
 
 
-@njit(cache=True)
-def controller_step(cid, params, state, e, h, v_out):
-    """V for all three joints of controller ``cid`` (0 pid, 1 nn_pipd, 2 nn_pid, 3 elnn_pid)."""
+@njit(cache=True, forceinline=True, error_model="numpy")
+def controller_lanes(cid, params, state, e, h, v_out):
+    """V for all three joints of a lane of episodes of controller ``cid`` (0 pid, 1 nn_pipd,
+    2 nn_pid, 3 elnn_pid): ``params`` (3, P_MAX, W), ``state`` (3, S_MAX, W) (updated in place),
+    ``e`` and ``v_out`` (3, W). The dispatch is outside the loops; the loop over the W lanes is
+    innermost and calls the controller's ``*_lane`` step (vectorized by LLVM)."""
     for j in range(3):
         p = params[j]
         s = state[j]
         if cid == 0:
-            v_out[j] = pid_step(p, s, e[j], h)
+            for l in range(e.shape[1]):
+                v_out[j, l] = pid_lane(p, s, l, e[j, l], h)
         elif cid == 1:
-            v_out[j] = networks.nn_pipd_step(p, s, e[j], h)
+            for l in range(e.shape[1]):
+                v_out[j, l] = networks.nn_pipd_lane(p, s, l, e[j, l], h)
         elif cid == 2:
-            v_out[j] = networks.nn_pid_step(p, s, e[j], h)
+            for l in range(e.shape[1]):
+                v_out[j, l] = networks.nn_pid_lane(p, s, l, e[j, l], h)
         else:
-            v_out[j] = networks.elnn_pid_step(p, s, e[j], h)
+            for l in range(e.shape[1]):
+                v_out[j, l] = networks.elnn_pid_lane(p, s, l, e[j, l], h)
+
+
+@njit(cache=True, error_model="numpy")
+def controller_step(cid, params, state, e, h, v_out):
+    """V for all three joints of controller ``cid`` for one episode: :func:`controller_lanes` with a
+    lane of one. ``params`` (3, P_MAX) and ``state`` (3, S_MAX) contiguous (``state`` is updated in
+    place), ``e`` and ``v_out`` (3,)."""
+    el = np.empty((3, 1))
+    vl = np.empty((3, 1))
+    for j in range(3):
+        el[j, 0] = e[j]
+    controller_lanes(cid, params.reshape((3, params.shape[1], 1)), state.reshape((3, state.shape[1], 1)),
+                     el, h, vl)
+    for j in range(3):
+        v_out[j] = vl[j, 0]

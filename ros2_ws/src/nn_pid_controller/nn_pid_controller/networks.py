@@ -1,8 +1,10 @@
 """The paper's three NN-enhanced PID controllers (section 4, eqs. 89-122), per joint, in discrete time.
 
 Interface contract (used by :mod:`nn_pid_controller.controllers`): for each controller a tuple of
-per-joint parameter names ``*_PARAMS``, a state size ``*_STATE`` and an njit ``*_step(p, s, e, h) -> v``
-that reads this joint's parameters ``p[0:n_params]``, updates this joint's state ``s[0:n_state]`` in place and returns V for this joint.
+per-joint parameter names ``*_PARAMS``, a state size ``*_STATE``, the step ``*_lane(p, s, l, e, h) -> v``
+that reads lane l's parameters ``p[0:n_params, l]``, updates its state ``s[0:n_state, l]`` in place
+and returns V for it (see "Lanes" below), and ``*_step(p, s, e, h) -> v``, the same for one joint with
+1-D ``p`` and ``s``.
 Each joint n = 1..3 has its own parameter set and its own state (``shared/notes/paper-notes.md``).
 A step allocates nothing and never raises; a non-finite input or parameter gives a non-finite V
 (the batch engine then marks the episode diverged).
@@ -29,9 +31,20 @@ flag): ``e_prev = s_prev + first (e - s_prev)``, branch-free; :meth:`ControllerS
 the flag to 0 for ``first_error`` (the first step substitutes e(0)) and to 1 for ``zero``.
 
 Activations: H(x) = 4/(1+e^-x) - 2 (eq. 95) and H(x) = 2/(1+e^-x) - 1 (eqs. 103, 119), as printed,
-with the argument of exp clamped: for x < -700 the value is the saturation level to double precision
-(e^700 ~ 1e304), so e^-x can never overflow (the guard); NaN passes the clamp and propagates. (The
-identical forms 2 tanh(x/2), tanh(x/2) cost twice as much in numba.)
+with e^-x from :func:`manipulator_sim.vecmath.exp` (a polynomial within 1 ulp of libm's exp that
+vectorizes; libm's is a scalar call). Its argument is clamped to [-708, 709], where H is already at its
+saturation level to double precision (e^-708 ~ 3e-308, e^709 ~ 8e307), so e^-x never overflows and
+H(-1e300) = -2 exactly (the guard); NaN passes the clamp and propagates. (The identical forms
+2 tanh(x/2), tanh(x/2) cost more.)
+
+Lanes: each step is written once, as ``*_lane(p, s, l, e, h)``: ``p[i, l]`` is parameter i and
+``s[i, l]`` state entry i of lane l (one joint of one episode; the arrays are (n_params, W) and
+(n_state, W)), ``e`` that lane's error. The engine loops it over the lanes of a lane group
+(:func:`nn_pid_controller.controllers.controller_lanes`, innermost loop, vectorized by LLVM); the
+single-joint ``*_step(p, s, e, h)`` is a lane of one; with ``NUMBA_DISABLE_JIT=1`` and
+``l = slice(None)`` the same source runs on NumPy arrays of all episodes at once (the benchmark's
+reference). The steps use only arithmetic and NumPy ufuncs (no branch on a value), and every state
+entry is read before it is written (with a slice, ``s[i, l]`` is a view, not a copy).
 
 NN-PIPD (eqs. 89-98), 40 parameters per joint
 ----------------------------------------------
@@ -86,8 +99,9 @@ v11..v33, vc11..vc33, p1..p3, vv11..vv33, vvc11..vvc33, pp1..pp3, w1..w3.
 Bounds: :mod:`nn_pid_controller.bounds` (the reasoning is in its docstring).
 """
 
-import numpy as np
 from numba import njit
+
+from manipulator_sim.vecmath import exp
 
 
 def names(prefix, rows, cols):
@@ -109,63 +123,63 @@ PIPD_VV_T = ("vv14", "vv24", "vv34", "vv44")
 NN_PIPD_STATE = 12
 
 
-#: exp's argument is clamped at this value: e^700 ~ 1e304 is finite, and 1 / (1 + e^700) is 0 to double
-#: precision, so the clamp changes no result and e^-x never overflows.
-#: The steps use only arithmetic and NumPy ufuncs (no branch on a value), so that with
-#: NUMBA_DISABLE_JIT=1 the same source runs vectorized over episodes (the benchmark's NumPy reference).
-#: There, reading ``x = s[i]`` gives a view, not a copy: every state entry is read before it is written.
-_EXP_CLAMP = 700.0
-
-
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _h_pipd(x):
     """H(x) = 4 / (1 + e^-x) - 2 (eq. 95); range (-2, 2), slope 1 at 0. NaN propagates."""
-    return 4.0 / (1.0 + np.exp(-np.maximum(x, -_EXP_CLAMP))) - 2.0
+    return 4.0 / (1.0 + exp(-x)) - 2.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, error_model="numpy")
 def _h_sig(x):
     """H(x) = 2 / (1 + e^-x) - 1 (eqs. 103, 119); range (-1, 1), slope 1/2 at 0. NaN propagates."""
-    return 2.0 / (1.0 + np.exp(-np.maximum(x, -_EXP_CLAMP))) - 1.0
+    return 2.0 / (1.0 + exp(-x)) - 1.0
 
 
-@njit(cache=True)
-def nn_pipd_step(p, s, e, h):
-    """One step of NN-PIPD (eqs. 89-98) for one joint; see the module docstring."""
+@njit(cache=True, forceinline=True, error_model="numpy")
+def nn_pipd_lane(p, s, l, e, h):
+    """One step of NN-PIPD (eqs. 89-98) for lane l (one joint of one episode); see the module
+    docstring."""
     # first hidden layer: P1, I, P2, D (eqs. 89-92)
-    first = 1.0 - s[11]                 # 1.0 on the first step with derivative_start = first_error
-    e1 = s[0] + first * (e - s[0])      # e(k-1)
-    isum = s[1] + h * e
-    pp1 = p[0] * e
-    ii = p[1] * isum
-    pp2 = p[2] * e
-    dd = p[3] * (e - e1) / h
+    first = 1.0 - s[11, l]              # 1.0 on the first step with derivative_start = first_error
+    e1 = s[0, l] + first * (e - s[0, l])  # e(k-1)
+    isum = s[1, l] + h * e
+    pp1 = p[0, l] * e
+    ii = p[1, l] * isum
+    pp2 = p[2, l] * e
+    dd = p[3, l] * (e - e1) / h
     # second layer (eqs. 93-94); p[4:20] = v11..v44 in row order
-    o11 = _h_pipd(p[4] * pp1 + p[5] * ii) + p[6] * s[2] + p[12] * s[6]
-    o12 = _h_pipd(p[8] * pp1 + p[9] * ii) + p[7] * s[3] + p[13] * s[7]
-    o13 = _h_pipd(p[14] * pp2 + p[15] * dd) + p[10] * s[4] + p[16] * s[8]
-    o14 = _h_pipd(p[18] * pp2 + p[19] * dd) + p[11] * s[5] + p[17] * s[9]
+    o11 = _h_pipd(p[4, l] * pp1 + p[5, l] * ii) + p[6, l] * s[2, l] + p[12, l] * s[6, l]
+    o12 = _h_pipd(p[8, l] * pp1 + p[9, l] * ii) + p[7, l] * s[3, l] + p[13, l] * s[7, l]
+    o13 = _h_pipd(p[14, l] * pp2 + p[15, l] * dd) + p[10, l] * s[4, l] + p[16, l] * s[8, l]
+    o14 = _h_pipd(p[18, l] * pp2 + p[19, l] * dd) + p[11, l] * s[5, l] + p[17, l] * s[9, l]
     # third layer (eqs. 96-97); p[20:36] = vv11..vv44 in row order
-    t_prev = s[10]
-    o21 = p[20] * o11 + p[21] * o14 + p[22] * s[6] + p[23] * t_prev
-    o24 = p[24] * o11 + p[25] * o14 + p[26] * s[9] + p[27] * t_prev
-    o22 = p[28] * o12 + p[29] * o13 + p[30] * s[7] + p[31] * t_prev
-    o23 = p[32] * o12 + p[33] * o13 + p[34] * s[8] + p[35] * t_prev
+    t_prev = s[10, l]
+    o21 = p[20, l] * o11 + p[21, l] * o14 + p[22, l] * s[6, l] + p[23, l] * t_prev
+    o24 = p[24, l] * o11 + p[25, l] * o14 + p[26, l] * s[9, l] + p[27, l] * t_prev
+    o22 = p[28, l] * o12 + p[29, l] * o13 + p[30, l] * s[7, l] + p[31, l] * t_prev
+    o23 = p[32, l] * o12 + p[33, l] * o13 + p[34, l] * s[8, l] + p[35, l] * t_prev
     # incremental output (eq. 98)
-    t = t_prev + p[36] * o21 + p[37] * o22 + p[38] * o23 + p[39] * o24
-    s[0] = e
-    s[1] = isum
-    s[2] = o11
-    s[3] = o12
-    s[4] = o13
-    s[5] = o14
-    s[6] = o21
-    s[7] = o22
-    s[8] = o23
-    s[9] = o24
-    s[10] = t
-    s[11] = 1.0
+    t = t_prev + p[36, l] * o21 + p[37, l] * o22 + p[38, l] * o23 + p[39, l] * o24
+    s[0, l] = e
+    s[1, l] = isum
+    s[2, l] = o11
+    s[3, l] = o12
+    s[4, l] = o13
+    s[5, l] = o14
+    s[6, l] = o21
+    s[7, l] = o22
+    s[8, l] = o23
+    s[9, l] = o24
+    s[10, l] = t
+    s[11, l] = 1.0
     return t
+
+
+@njit(cache=True, error_model="numpy")
+def nn_pipd_step(p, s, e, h):
+    """:func:`nn_pipd_lane` for one joint: ``p`` (n_params,) and ``s`` (n_state,) contiguous 1-D arrays
+    (``s`` is updated in place); returns V."""
+    return nn_pipd_lane(p.reshape((p.size, 1)), s.reshape((s.size, 1)), 0, e, h)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -176,49 +190,57 @@ NN_PID_PARAMS = ("kp", "ki", "kd", "n") + names("v", 3, 3) + names("vv", 3, 3) +
 NN_PID_STATE = 11
 
 
-@njit(cache=True)
-def nn_pid_step(p, s, e, h):
-    """One step of NN+PID (eqs. 99-112) for one joint; see the module docstring."""
-    first = 1.0 - s[10]                 # 1.0 on the first step with derivative_start = first_error
-    e1 = s[0] + first * (e - s[0])      # e(k-1)
-    e2 = s[1] + first * (e - s[1])      # e(k-2)
+@njit(cache=True, forceinline=True, error_model="numpy")
+def nn_pid_lane(p, s, l, e, h):
+    """One step of NN+PID (eqs. 99-112) for lane l (one joint of one episode); see the module
+    docstring."""
+    first = 1.0 - s[10, l]              # 1.0 on the first step with derivative_start = first_error
+    e1 = s[0, l] + first * (e - s[0, l])  # e(k-1)
+    e2 = s[1, l] + first * (e - s[1, l])  # e(k-2)
     # first hidden layer, accumulated net input (eqs. 99-100); p[4:13] = v11..v33
-    n11 = s[2] + p[4] * e + p[5] * e1 + p[6] * e2
-    n12 = s[3] + p[7] * e + p[8] * e1 + p[9] * e2
-    n13 = s[4] + p[10] * e + p[11] * e1 + p[12] * e2
+    n11 = s[2, l] + p[4, l] * e + p[5, l] * e1 + p[6, l] * e2
+    n12 = s[3, l] + p[7, l] * e + p[8, l] * e1 + p[9, l] * e2
+    n13 = s[4, l] + p[10, l] * e + p[11, l] * e1 + p[12, l] * e2
     o11 = _h_sig(n11)
     o12 = _h_sig(n12)
     o13 = _h_sig(n13)
     # second hidden layer (eqs. 101-102); p[13:22] = vv11..vv33
-    n21 = s[5] + p[13] * o11 + p[14] * o12 + p[15] * o13
-    n22 = s[6] + p[16] * o11 + p[17] * o12 + p[18] * o13
-    n23 = s[7] + p[19] * o11 + p[20] * o12 + p[21] * o13
+    n21 = s[5, l] + p[13, l] * o11 + p[14, l] * o12 + p[15, l] * o13
+    n22 = s[6, l] + p[16, l] * o11 + p[17, l] * o12 + p[18, l] * o13
+    n23 = s[7, l] + p[19, l] * o11 + p[20, l] * o12 + p[21, l] * o13
     o21 = _h_sig(n21)
     o22 = _h_sig(n22)
     o23 = _h_sig(n23)
     # linear third layer (eq. 104); p[22:31] = w11..w33
-    o31 = p[22] * o21 + p[23] * o22 + p[24] * o23
-    o32 = p[25] * o21 + p[26] * o22 + p[27] * o23
-    o33 = p[28] * o21 + p[29] * o22 + p[30] * o23
+    o31 = p[22, l] * o21 + p[23, l] * o22 + p[24, l] * o23
+    o32 = p[25, l] * o21 + p[26, l] * o22 + p[27, l] * o23
+    o33 = p[28, l] * o21 + p[29, l] * o22 + p[30, l] * o23
     # P, I, filtered D (eqs. 105-108)
-    isum = s[8] + h * e
-    a = np.exp(-p[3] * h)
-    f_prev = s[9] + first * (e - s[9])  # f(k-1)
+    isum = s[8, l] + h * e
+    a = exp(-p[3, l] * h)
+    f_prev = s[9, l] + first * (e - s[9, l])  # f(k-1)
     f = a * f_prev + (1.0 - a) * e
     d = (f - f_prev) / h
-    s[1] = e1
-    s[0] = e
-    s[2] = n11
-    s[3] = n12
-    s[4] = n13
-    s[5] = n21
-    s[6] = n22
-    s[7] = n23
-    s[8] = isum
-    s[9] = f
-    s[10] = 1.0
+    s[1, l] = e1
+    s[0, l] = e
+    s[2, l] = n11
+    s[3, l] = n12
+    s[4, l] = n13
+    s[5, l] = n21
+    s[6, l] = n22
+    s[7, l] = n23
+    s[8, l] = isum
+    s[9, l] = f
+    s[10, l] = 1.0
     # eqs. 109-112
-    return p[0] * (o31 + e) + p[1] * (o32 + isum) + p[2] * (o33 + d)
+    return p[0, l] * (o31 + e) + p[1, l] * (o32 + isum) + p[2, l] * (o33 + d)
+
+
+@njit(cache=True, error_model="numpy")
+def nn_pid_step(p, s, e, h):
+    """:func:`nn_pid_lane` for one joint: ``p`` (n_params,) and ``s`` (n_state,) contiguous 1-D arrays
+    (``s`` is updated in place); returns V."""
+    return nn_pid_lane(p.reshape((p.size, 1)), s.reshape((s.size, 1)), 0, e, h)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -231,49 +253,58 @@ ELNN_PID_PARAMS = (("kp", "ki", "kd") + names("v", 3, 3) + names("vc", 3, 3) + (
 ELNN_PID_STATE = 15
 
 
-@njit(cache=True)
-def elnn_pid_step(p, s, e, h):
-    """One step of ELNN-PID (eqs. 113-122) for one joint; see the module docstring."""
+@njit(cache=True, forceinline=True, error_model="numpy")
+def elnn_pid_lane(p, s, l, e, h):
+    """One step of ELNN-PID (eqs. 113-122) for lane l (one joint of one episode); see the module
+    docstring."""
     # P, I, D nodes (eqs. 113-115)
-    first = 1.0 - s[14]                 # 1.0 on the first step with derivative_start = first_error
-    e1 = s[0] + first * (e - s[0])      # e(k-1)
-    isum = s[1] + h * e
-    pn = p[0] * e
-    inn = p[1] * isum
-    dn = p[2] * (e - e1) / h
+    first = 1.0 - s[14, l]              # 1.0 on the first step with derivative_start = first_error
+    e1 = s[0, l] + first * (e - s[0, l])  # e(k-1)
+    isum = s[1, l] + h * e
+    pn = p[0, l] * e
+    inn = p[1, l] * isum
+    dn = p[2, l] * (e - e1) / h
     # context of layer 1 (eq. 117); p[21:24] = p1..p3
-    c11 = s[2] + p[21] * s[5]
-    c12 = s[3] + p[22] * s[6]
-    c13 = s[4] + p[23] * s[7]
+    c11 = s[2, l] + p[21, l] * s[5, l]
+    c12 = s[3, l] + p[22, l] * s[6, l]
+    c13 = s[4, l] + p[23, l] * s[7, l]
     # layer 1 (eqs. 116, 118); p[3:12] = v11..v33, p[12:21] = vc11..vc33
-    o11 = _h_sig(p[3] * pn + p[4] * inn + p[5] * dn) + p[12] * c11 + p[13] * c12 + p[14] * c13
-    o12 = _h_sig(p[6] * pn + p[7] * inn + p[8] * dn) + p[15] * c11 + p[16] * c12 + p[17] * c13
-    o13 = _h_sig(p[9] * pn + p[10] * inn + p[11] * dn) + p[18] * c11 + p[19] * c12 + p[20] * c13
+    o11 = _h_sig(p[3, l] * pn + p[4, l] * inn + p[5, l] * dn) + p[12, l] * c11 + p[13, l] * c12 + p[14, l] * c13
+    o12 = _h_sig(p[6, l] * pn + p[7, l] * inn + p[8, l] * dn) + p[15, l] * c11 + p[16, l] * c12 + p[17, l] * c13
+    o13 = _h_sig(p[9, l] * pn + p[10, l] * inn + p[11, l] * dn) + p[18, l] * c11 + p[19, l] * c12 + p[20, l] * c13
     # context of layer 2 (eq. 120); p[42:45] = pp1..pp3
-    c21 = s[8] + p[42] * s[11]
-    c22 = s[9] + p[43] * s[12]
-    c23 = s[10] + p[44] * s[13]
+    c21 = s[8, l] + p[42, l] * s[11, l]
+    c22 = s[9, l] + p[43, l] * s[12, l]
+    c23 = s[10, l] + p[44, l] * s[13, l]
     # layer 2 (eq. 121); p[24:33] = vv11..vv33, p[33:42] = vvc11..vvc33
-    o21 = (p[24] * o11 + p[25] * o12 + p[26] * o13
-           + p[33] * c21 + p[34] * c22 + p[35] * c23)
-    o22 = (p[27] * o11 + p[28] * o12 + p[29] * o13
-           + p[36] * c21 + p[37] * c22 + p[38] * c23)
-    o23 = (p[30] * o11 + p[31] * o12 + p[32] * o13
-           + p[39] * c21 + p[40] * c22 + p[41] * c23)
-    s[0] = e
-    s[1] = isum
-    s[2] = o11
-    s[3] = o12
-    s[4] = o13
-    s[5] = c11
-    s[6] = c12
-    s[7] = c13
-    s[8] = o21
-    s[9] = o22
-    s[10] = o23
-    s[11] = c21
-    s[12] = c22
-    s[13] = c23
-    s[14] = 1.0
+    o21 = (p[24, l] * o11 + p[25, l] * o12 + p[26, l] * o13
+           + p[33, l] * c21 + p[34, l] * c22 + p[35, l] * c23)
+    o22 = (p[27, l] * o11 + p[28, l] * o12 + p[29, l] * o13
+           + p[36, l] * c21 + p[37, l] * c22 + p[38, l] * c23)
+    o23 = (p[30, l] * o11 + p[31, l] * o12 + p[32, l] * o13
+           + p[39, l] * c21 + p[40, l] * c22 + p[41, l] * c23)
+    s[0, l] = e
+    s[1, l] = isum
+    s[2, l] = o11
+    s[3, l] = o12
+    s[4, l] = o13
+    s[5, l] = c11
+    s[6, l] = c12
+    s[7, l] = c13
+    s[8, l] = o21
+    s[9, l] = o22
+    s[10, l] = o23
+    s[11, l] = c21
+    s[12, l] = c22
+    s[13, l] = c23
+    s[14, l] = 1.0
     # output (eq. 122); p[45:48] = w1..w3
-    return p[45] * o21 + p[46] * o22 + p[47] * o23
+    return p[45, l] * o21 + p[46, l] * o22 + p[47, l] * o23
+
+
+@njit(cache=True, error_model="numpy")
+def elnn_pid_step(p, s, e, h):
+    """:func:`elnn_pid_lane` for one joint: ``p`` (n_params,) and ``s`` (n_state,) contiguous 1-D arrays
+    (``s`` is updated in place); returns V."""
+    return elnn_pid_lane(p.reshape((p.size, 1)), s.reshape((s.size, 1)), 0, e, h)
+
