@@ -135,7 +135,7 @@ class ArmParams:
 # the lane loops pass, so that no memory access to it stays inside the loop), or a (7, E) array.
 # ----------------------------------------------------------------------------------------------
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def _angles(q1, q2, q3):
     """cos/sin of the joint angles and of their sums: three sin_cos calls (vectorizable polynomials,
     :mod:`manipulator_sim.vecmath`), the sums by the angle-addition identities (this is the engine's
@@ -151,7 +151,7 @@ def _angles(q1, q2, q3):
     return c1, c2, c3, s2, s3, c12, c23, s23, c123
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def _mass_from(c2, c3, c23, arm):
     """D(q) (eqs. 15-24) from the cosines."""
     m2, m3 = arm[M2], arm[M3]
@@ -169,7 +169,7 @@ def _mass_from(c2, c3, c23, arm):
     return d11, d12, d13, d22, d23, d33
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def _bias_from(w1, w2, w3, c1, s2, s3, c12, s23, c123, arm):
     """P + R + G (eqs. 25-35) from the velocities and the trigonometric values."""
     m1, m2, m3 = arm[M1], arm[M2], arm[M3]
@@ -190,7 +190,7 @@ def _bias_from(w1, w2, w3, c1, s2, s3, c12, s23, c123, arm):
     return h1 + g1, h2 + g2, h3 + g3
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def _mass_entries(q2, q3, arm):
     """The six distinct entries d11, d12, d13, d22, d23, d33 of D(q) (eqs. 15-24)."""
     s2, c2 = sin_cos(q2)
@@ -198,14 +198,14 @@ def _mass_entries(q2, q3, arm):
     return _mass_from(c2, c3, c2 * c3 - s2 * s3, arm)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def bias_terms(q1, q2, q3, w1, w2, w3, arm):
     """P + R + G (eqs. 25-35, typos fixed) at joint angles q and velocities w; a 3-tuple."""
     c1, c2, c3, s2, s3, c12, c23, s23, c123 = _angles(q1, q2, q3)
     return _bias_from(w1, w2, w3, c1, s2, s3, c12, s23, c123, arm)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def mass_and_bias(q1, q2, q3, w1, w2, w3, arm):
     """D(q)'s six entries and P + R + G with one set of trigonometric calls; a 9-tuple."""
     c1, c2, c3, s2, s3, c12, c23, s23, c123 = _angles(q1, q2, q3)
@@ -214,7 +214,7 @@ def mass_and_bias(q1, q2, q3, w1, w2, w3, arm):
     return d11, d12, d13, d22, d23, d33, h1, h2, h3
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def solve_sym3(d11, d12, d13, d22, d23, d33, b1, b2, b3):
     """Solve the symmetric 3x3 system D x = b by the adjugate (eqs. 41-51)."""
     q11 = d22 * d33 - d23 * d23
@@ -230,14 +230,14 @@ def solve_sym3(d11, d12, d13, d22, d23, d33, b1, b2, b3):
             (q13 * b1 + q23 * b2 + q33 * b3) * inv)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def accel(q1, q2, q3, w1, w2, w3, t1, t2, t3, arm):
     """Joint accelerations D(q)^-1 (tau - P - R - G) (eq. 40); a 3-tuple."""
     d11, d12, d13, d22, d23, d33, h1, h2, h3 = mass_and_bias(q1, q2, q3, w1, w2, w3, arm)
     return solve_sym3(d11, d12, d13, d22, d23, d33, t1 - h1, t2 - h2, t3 - h3)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def rk4(q1, q2, q3, w1, w2, w3, t1, t2, t3, arm, h):
     """One classic RK4 step of length ``h`` of the state (q, w) with the torques t held constant
     over the step; returns the new state as a 6-tuple."""
@@ -282,7 +282,7 @@ def rk4_step(x, tau, arm, h, out):
     out[0], out[1], out[2], out[3], out[4], out[5] = r
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, fastmath={"contract"})
 def disturbance_torque(t, dist):
     """External torque added to every joint at time t: ``A sin(omega t)`` for t0 <= t <= t1, else 0.
     One value per step for every lane of a scenario (a scalar branch, ``math.sin``)."""
@@ -291,7 +291,7 @@ def disturbance_torque(t, dist):
     return 0.0
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, fastmath={"contract"})
 def saturate(v, limit):
     """Clip to [-limit, limit]; NaN stays NaN (so a broken command makes the episode diverge)."""
     return np.minimum(np.maximum(v, -limit), limit)
@@ -301,14 +301,14 @@ def saturate(v, limit):
 _FMAX = 1.7976931348623157e308
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, fastmath={"contract"})
 def velocity_bound(max_velocity):
     """The bound the divergence test compares |velocity| with: max_velocity, but never above the
     largest double, so that an infinite velocity fails it even with max_velocity = inf."""
     return np.minimum(max_velocity, _FMAX)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def plant(q1, q2, q3, w1, w2, w3, c1, c2, c3, d, arm, h, torque_limit, v_bound):
     """THE plant step on scalars: saturate the commands c at +/- torque_limit, add the disturbance
     d (sampled at the step's start, held like the command), one RK4 step; then the divergence test.
@@ -324,13 +324,13 @@ def plant(q1, q2, q3, w1, w2, w3, c1, c2, c3, d, arm, h, torque_limit, v_bound):
     return n1, n2, n3, n4, n5, n6, t1, t2, t3, ok
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, fastmath={"contract"})
 def arm_tuple(arm):
     """The arm vector as a tuple of its 7 values (read once, before a lane loop)."""
     return arm[0], arm[1], arm[2], arm[3], arm[4], arm[5], arm[6]
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def plant_step_lanes(x, tau_cmd, t, h, arm, torque_limit, dist, max_velocity, x_out, tau_applied, ok):
     """:func:`plant` over a lane of episodes of one scenario (lane l = column l).
 

@@ -21,33 +21,40 @@ exp(x)
     x = k ln2 + r (k = rint(x / ln2), ln2 in 32 + 53 bits, |r| <= ln2/2), fdlibm's rational form
     exp(r) = 1 + 2r / (2 - c(r)) with its degree-10 Remez polynomial, times 2^k. The argument is
     clamped to [-708, 709] so that neither the result nor any intermediate is subnormal, zero or
-    infinite (exp(-708) = 3.3e-304... 3.3e-308 is the smallest result; exp(709) = 8.2e307 the largest).
-    2^k is built from the bits: in compiled code by an integer shift into the exponent field
-    (vectorizes), under ``NUMBA_DISABLE_JIT=1`` by ``np.ldexp`` (exact in both).
+    infinite (the results range from exp(-708) = 3.3e-308, still a normal double, to
+    exp(709) = 8.2e307). 2^k is built from the bits: in compiled code by an integer shift into the
+    exponent field (vectorizes), under ``NUMBA_DISABLE_JIT=1`` by ``np.ldexp`` (exact in both).
 
 Rounding to an integer is the classic ``(v + 1.5 * 2^52) - 1.5 * 2^52`` (exact for |v| < 2^51, round
-half to even). This, and the compensated sums of the reduction, need IEEE arithmetic as written:
-no ``fastmath`` in any function that inlines these (reassociation would fold them away).
+half to even). This, and the compensated sums of the reduction, need IEEE arithmetic as written: no
+reassociating ``fastmath`` in any function that inlines these (it would fold them away). The only
+fast-math flag used is ``contract`` (a multiply and an add may become one FMA, rounded once): every
+product that the reduction needs exact is exact anyway (n pio2_1, n pio2_2, k ln2hi), and the
+polynomials only get more accurate; the rounding trick then rounds v = x 2/pi unrounded, which moves
+r by less than an ulp beyond pi/4, inside the kernels' accurate range.
 
-Measured accuracy (``test/test_vecmath.py``, 2026-12, against correctly rounded mpmath values and
-against CPython's ``math`` module, i.e. glibc's libm):
+Measured accuracy (``test/test_vecmath.py``, run with ``-s``: the lines tagged ``[vecmath]``), in
+ulp of the exact value (mpmath at 200 bits), on seeded random points, and against CPython's ``math``
+module (glibc's libm), on this machine (FMA used; without contraction, in brackets):
 
-=====================  ===================================  =======================  ==============
-function               arguments                            max error vs exact       vs math.*
-=====================  ===================================  =======================  ==============
-sin, cos               [-2 pi, 2 pi] (every angle the arm   0.73 / 0.72 ulp          <= 1 ulp
-                       reaches mod 2 pi), 200,000 points
-sin, cos               [-1000, 1000] (omega t of the        0.72 / 0.73 ulp          <= 1 ulp
-                       disturbance, diverging angles)
-sin, cos               [-1.6e6, 1.6e6]                      0.74 / 0.74 ulp          <= 1 ulp
-sin, cos               near multiples of pi/2 (x = n pi/2   0.71 ulp                 <= 1 ulp
-                       +/- a few ulp, |n| <= 1e6)
-exp                    [-708, 709], [-40, 40]               0.77 ulp                 <= 1 ulp
-=====================  ===================================  =======================  ==============
+=========  ===========================================  ==========================  ===============
+function   arguments                                    max error vs exact          vs math.*
+=========  ===========================================  ==========================  ===============
+sin / cos  [-2 pi, 2 pi] (every angle the arm reaches   0.716 / 0.724 ulp           <= 1 ulp (also
+           mod 2 pi), 4000 points                       (0.744 / 0.629)             400,001 points)
+sin / cos  [-1000, 1000] (omega t of the disturbance,   0.734 / 0.741 (0.689/0.697) <= 1 ulp
+           angles of a diverging episode)
+sin / cos  [-1.6e6, 1.6e6]                              0.693 / 0.646 (0.648/0.703) <= 1 ulp
+sin / cos  doubles nearest to n pi/2 +/- 3 ulp,         0.439 / 0.495 (the same)
+           |n| <= 999999 (the reduction's worst case)
+exp        [-708, 709] / [-40, 40] / [-1, 1]            0.812 / 0.772 / 0.738       <= 1 ulp
+                                                        (the same)
+=========  ===========================================  ==========================  ===============
 
-(ulp = the spacing of doubles at the exact value; "<= 1 ulp vs math" means the two disagree at most in
-the last bit; the target was 4 ulp.) Beyond |x| = 1.6e6 the reduction loses bits (no Payne-Hanek):
-the test records the error at 1e7 and 1e9 rather than promising anything there.
+The target was 4 ulp. Beyond |x| = 1.6e6 there is no promise (no Payne-Hanek reduction): with FMA
+the error at 1e7 / 1e9 measured 0.68 / 1.4 ulp, without it 5.9e6 / 9e10 ulp (n pio2_1 is no longer
+exact; an absolute error of 6e-10 at 1e7). The arm's angles stay far below (an episode is stopped at
+|velocity| > 100 rad/s, 10 s long).
 """
 from __future__ import annotations
 
@@ -91,7 +98,7 @@ _P5 = 4.13813679705723846039e-08
 EXP_MIN, EXP_MAX = -708.0, 709.0
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def sin_cos(x):
     """(sin x, cos x), each within 1 ulp of the exact value for |x| < 1.6e6 (module docstring).
     NaN and +/-inf give NaN. Arithmetic only: vectorizes in a lane loop and runs on NumPy arrays."""
@@ -164,7 +171,7 @@ def _pow2_compiled(m):
     return impl
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def exp(x):
     """e^x within 1 ulp for x in [-708, 709]; the argument is clamped to that range (no subnormal,
     zero or infinite result). NaN gives NaN. Arithmetic only: vectorizes, runs on NumPy arrays."""
@@ -180,13 +187,13 @@ def exp(x):
     return y * _pow2(m)
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def sin(x):
     """sin x (see :func:`sin_cos`)."""
     return sin_cos(x)[0]
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def cos(x):
     """cos x (see :func:`sin_cos`)."""
     return sin_cos(x)[1]

@@ -51,7 +51,7 @@ def check_derivative_start(value: str) -> str:
     return value
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def pid_lane(p, s, l, e, h):
     """V = p e + clamp(i * integral) + d (e - e_prev) / h for lane l (one joint of one episode; the
     ``networks`` convention: ``p[i, l]``, ``s[i, l]``); state = [integral, previous error, started
@@ -162,7 +162,7 @@ def get_spec(name: str) -> ControllerSpec:
         raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLERS)})") from None
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def controller_lanes(cid, params, state, e, h, v_out):
     """V for all three joints of a lane of episodes of controller ``cid`` (0 pid, 1 nn_pipd,
     2 nn_pid, 3 elnn_pid): ``params`` (3, P_MAX, W), ``state`` (3, S_MAX, W) (updated in place),

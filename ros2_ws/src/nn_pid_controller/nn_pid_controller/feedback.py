@@ -22,7 +22,7 @@ from manipulator_sim.dynamics import arm_tuple, mass_and_bias, saturate
 from .controllers import controller_lanes
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def computed_torque(q1, q2, q3, w1, w2, w3, u1, u2, u3, arm_nominal, torque_limit):
     """tau = D(q) u + P + R + G on the nominal model with u = theta_r'' + V, saturated; a 3-tuple."""
     d11, d12, d13, d22, d23, d33, h1, h2, h3 = mass_and_bias(q1, q2, q3, w1, w2, w3, arm_nominal)
@@ -31,7 +31,7 @@ def computed_torque(q1, q2, q3, w1, w2, w3, u1, u2, u3, arm_nominal, torque_limi
             saturate(d13 * u1 + d23 * u2 + d33 * u3 + h3, torque_limit))
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def control_step_lanes(cid, params, state, x, q_ref, qdd_ref, h, arm_nominal, torque_limit,
                        e_out, v_out, tau_out):
     """One control period for a lane of W episodes of one scenario: e = q_ref - q, V = controller(e)

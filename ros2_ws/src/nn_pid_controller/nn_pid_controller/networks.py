@@ -123,19 +123,19 @@ PIPD_VV_T = ("vv14", "vv24", "vv34", "vv44")
 NN_PIPD_STATE = 12
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def _h_pipd(x):
     """H(x) = 4 / (1 + e^-x) - 2 (eq. 95); range (-2, 2), slope 1 at 0. NaN propagates."""
     return 4.0 / (1.0 + exp(-x)) - 2.0
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def _h_sig(x):
     """H(x) = 2 / (1 + e^-x) - 1 (eqs. 103, 119); range (-1, 1), slope 1/2 at 0. NaN propagates."""
     return 2.0 / (1.0 + exp(-x)) - 1.0
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def nn_pipd_lane(p, s, l, e, h):
     """One step of NN-PIPD (eqs. 89-98) for lane l (one joint of one episode); see the module
     docstring."""
@@ -190,7 +190,7 @@ NN_PID_PARAMS = ("kp", "ki", "kd", "n") + names("v", 3, 3) + names("vv", 3, 3) +
 NN_PID_STATE = 11
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def nn_pid_lane(p, s, l, e, h):
     """One step of NN+PID (eqs. 99-112) for lane l (one joint of one episode); see the module
     docstring."""
@@ -253,7 +253,7 @@ ELNN_PID_PARAMS = (("kp", "ki", "kd") + names("v", 3, 3) + names("vc", 3, 3) + (
 ELNN_PID_STATE = 15
 
 
-@njit(cache=True, forceinline=True, error_model="numpy")
+@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def elnn_pid_lane(p, s, l, e, h):
     """One step of ELNN-PID (eqs. 113-122) for lane l (one joint of one episode); see the module
     docstring."""

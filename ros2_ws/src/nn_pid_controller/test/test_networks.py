@@ -178,11 +178,15 @@ def params_signed(name, rng, scale):
 
 
 def assert_close(got, want, what):
+    """Equal to rounding: 1e-11 relative to max(1, |V|). The compiled steps may fuse a multiply and an
+    add into one FMA (``fastmath={"contract"}``), which rounds differently from the plain Python
+    transcription; through NN+PID's accumulating net inputs the difference grows to ~2e-12 over 400
+    steps (measured). A wrong coefficient, sign or index gives errors above 1e-6."""
     got, want = np.asarray(got), np.asarray(want)
     assert np.all(np.isfinite(want)), f"{what}: the reference itself is not finite"
     err = np.abs(got - want) / np.maximum(1.0, np.abs(want))
     k = int(np.argmax(err))
-    assert err[k] <= 1e-12, f"{what}: step {k}: compiled {got[k]!r} vs paper {want[k]!r}"
+    assert err[k] <= 1e-11, f"{what}: step {k}: compiled {got[k]!r} vs paper {want[k]!r}"
 
 
 # ----------------------------------------------------------------------------------------------
