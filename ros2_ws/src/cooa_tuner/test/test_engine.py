@@ -222,3 +222,35 @@ def test_engine_equals_the_single_episode_step_functions():
         np.testing.assert_allclose(res.itse_per_joint[1, 0], acc, rtol=1e-12)
         np.testing.assert_allclose(res.max_abs_error[1, 0], emax, rtol=1e-12)
         assert res.sign_changes[1, 0] == c0 > 0
+
+
+@pytest.mark.skipif(__import__("platform").machine() not in ("x86_64", "AMD64"), reason="x86 instruction names")
+def test_the_lane_kernel_is_simd_code():
+    """What the lane layout is for: the per-group kernel compiles to packed arithmetic (several
+    doubles per instruction) and calls no libm function but the disturbance's one sin per step (a
+    scalar call outside the lane loops). A math.sin/np.exp slipped into a step function, or arrays that
+    LLVM cannot prove apart, would leave scalar code here."""
+    import re
+
+    from numba import njit
+
+    from cooa_tuner import engine
+
+    # compiled here without the on-disk cache (numba cannot show the assembly of cached code)
+    run_group = njit(cache=False, error_model="numpy")(engine._run_group.py_func)
+    eng = EpisodeEngine("nn_pid", short(["train_ic1"], 0.01))
+    P = eng._pack(np.zeros((1, eng.spec.dim)))
+    z3, z6 = np.zeros((1, 1, 3)), np.zeros((1, 1, 6))
+    out = (np.zeros((1, 3)), np.zeros(1, np.int64), np.zeros((1, 3)), np.zeros(1, np.bool_), np.zeros(1, np.int64))
+    run_group(0, 0, 1, 1, eng.spec.cid, P, eng.state0, eng.x0, eng.arm_plant, eng.dist, eng.torque_limit,
+              eng.max_velocity, eng.n_steps, eng.q_ref, eng.qdd_ref, eng.arm_nom_vec, eng.h, False,
+              *out, z6, z3, z3.copy(), z3.copy())
+    assert out[4][0] == 10
+    asm = "\n".join(run_group.inspect_asm().values())
+    op = r"(?:mul|add|sub|div|f[n]?m(?:add|sub)\w*)"
+    packed = len(re.findall(rf"\bv?{op}pd\b", asm))
+    scalar = len(re.findall(rf"\bv?{op}sd\b", asm))
+    print(f"\n[lanes] _run_group: {packed} packed, {scalar} scalar floating-point instructions")
+    assert packed > 1500 and packed > scalar / 2, (packed, scalar)
+    for fn in ("cos", "exp", "sincos", "tanh"):
+        assert not re.search(rf"\$({fn}|__{fn}\w*)\b", asm), f"a call to libm {fn} is left in the kernel"
