@@ -26,11 +26,18 @@ number of steps, unless trajectories are asked for (``record=True``).
 A diverged episode (non-finite state or torque, or |velocity| above the scenario's bound) stops, costs
 +inf and is flagged; it never raises.
 
-Why :data:`LANES` = 16: the lane loops have a compile-time trip count (the group's arrays are allocated
-with constant shape, which lets LLVM prove that the rows of one array never overlap). LLVM treats a
-loop of fewer than 16 iterations as "tiny" and refuses to vectorize it when it needs runtime alias
-checks between the group's arrays; 16 lanes pass, and fit the L1 cache (params + state of a group:
-24 KB).
+What makes LLVM vectorize (checked by ``test_engine.py::test_the_lane_kernel_is_simd_code``):
+
+* the step functions are ``forceinline`` (inlined by LLVM, not by numba, which would cost minutes of
+  compilation) into :func:`_run_group`, where the group's arrays are allocated with constant shapes:
+  LLVM then sees that the rows of an array never overlap and that the arrays are distinct (x and its
+  successor are copied, not swapped, for that reason);
+* no call in a lane loop: the trigonometry and exp are :mod:`manipulator_sim.vecmath` polynomials,
+  divisions follow IEEE (``error_model="numpy"``), the divergence test and the objective's
+  bookkeeping are branch-free;
+* :data:`LANES` = 16: the lane loops have that constant trip count, and LLVM refuses to vectorize a
+  loop of fewer than 16 iterations ("tiny") when it still needs a runtime alias check. 16 lanes fit
+  the L1 cache (parameters and state of a group: 24 KB); 32 measured no faster.
 
 The compiled kernel is cached on disk (``NUMBA_CACHE_DIR``, set by ``tools/env.sh``), so only the very
 first run on a machine pays the compilation.
