@@ -147,10 +147,10 @@ def test_compose_entry_point_modules_exist():
 
 
 def test_plant_command_parameters_are_known():
-    from manipulator_sim.plant_node import PARAMETER_DEFAULTS
+    from manipulator_sim.plant_config import PLANT_PARAMETERS
 
     for name, argv in ros2_run_commands():
         if argv[2:4] != ["manipulator_sim", "plant"]:
             continue
         params = [argv[i + 1].split(":=")[0] for i, a in enumerate(argv) if a == "-p"]
-        assert set(params) <= set(PARAMETER_DEFAULTS), params
+        assert set(params) <= set(PLANT_PARAMETERS.names()), params

@@ -349,6 +349,7 @@ def test_live_plant_never_steps_on_a_bad_command(fuzz_plant, cmds):
     stamp = Time(sec=k0 // 1_000_000_000, nanosec=k0 % 1_000_000_000)
     for i, d in enumerate(bad):
         c.send(d, stamp if i % 2 else None)
+        c.spin_for(0.004)   # paced: the plant's subscription keeps the last 10 messages, a burst would overflow it
     c.spin_for(0.6)
     assert all(s[0] == k0 for s in c.states[n0:]), "a bad command advanced the plant"
     m = c.wait_for_timing(lambda m: m.rejected_commands >= r0 + len(bad), timeout=5.0)

@@ -19,6 +19,7 @@ SRC = ROOT / "ros2_ws" / "src"
 
 #: Third-party Python modules -> rosdep keys (rosdistro rosdep/python.yaml).
 ROSDEP = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml", "numba": "python3-numba",
+          "llvmlite": "python3-numba",  # numba's own dependency: installed with it (no key of its own)
           "matplotlib": "python3-matplotlib", "psutil": "python3-psutil", "sympy": "python3-sympy",
           "hypothesis": "python3-hypothesis", "websockets": "python3-websockets", "pytest": "python3-pytest",
           "rosbags": "python3-rosbags-pip", "ament_index_python": "ament_index_python",
@@ -116,10 +117,11 @@ def test_dockerfile_installs_dependencies_through_rosdep():
     assert listed <= {"python3-pip"}, f"apt packages beside rosdep's: {sorted(listed - {'python3-pip'})}"
 
 
-def test_domain_ids_stay_in_the_safe_range():
+def test_domain_ids_stay_in_the_safe_range(monkeypatch):
     """ROS 2 on Linux: domain IDs 0-101. Every range, every pid, and the Makefile's own formula."""
     import subprocess
 
+    monkeypatch.delenv("ROS_DOMAIN_ID", raising=False)
     from manipulator_sim.dds import RANGES, SAFE_DOMAIN_IDS, domain_id
 
     for purpose, (lo, hi) in RANGES.items():

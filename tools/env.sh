@@ -19,7 +19,7 @@ export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 # not notice when a function called by a cached kernel changes, so the directory is keyed on a hash
 # of the packages' sources: any edit gives a fresh cache (tools/setup.sh prunes the old ones).
 if [ -z "${NUMBA_CACHE_DIR:-}" ]; then
-  _src_hash="$(cd "$_ws_root/ros2_ws/src" && find . -name '*.py' -not -path '*/test/*' -print0 | sort -z | xargs -0 cat | sha1sum | cut -c1-12)"
+  _src_hash="$("$_ws_root/tools/numba_cache_key")"
   export NUMBA_CACHE_DIR="$_ws_root/.cache/numba/$_src_hash"
   unset _src_hash
 fi

@@ -42,7 +42,7 @@ if [ ! -f "$STAMP" ] || [ -n "$(find ros2_ws/src -newer "$STAMP" \( -name '*.py'
   touch "$STAMP"
 fi
 # 4. prune numba caches of older sources (see tools/env.sh: the cache dir is keyed on a source hash)
-keep="$(cd ros2_ws/src && find . -name '*.py' -not -path '*/test/*' -print0 | sort -z | xargs -0 cat | sha1sum | cut -c1-12)"
+keep="$("$ROOT/tools/numba_cache_key")"
 if [ -d "$ROOT/.cache/numba" ]; then
   find "$ROOT/.cache/numba" -mindepth 1 -maxdepth 1 -type d ! -name "$keep" -exec rm -rf {} + 2>/dev/null || true
 fi

@@ -7,6 +7,7 @@
   <maintainer email="dev@example.com">manipulator developers</maintainer>
   <license>Apache-2.0</license>
   <!-- the steps reproduce runs: ros2 run cooa_tuner tune / evaluate -->
+  <exec_depend>rclpy</exec_depend>
   <exec_depend>cooa_tuner</exec_depend>
   <exec_depend>manipulator_sim</exec_depend>
   <exec_depend>nn_pid_controller</exec_depend>
@@ -20,6 +21,7 @@
   <!-- CMA-ES: the PyPI package `cma` (pinned in requirements.txt) has no rosdep key in
        ros/rosdistro rosdep/python.yaml (checked at commit 8468e88c, 2026-08-22); install it with
        `pip install cma==4.5.0`. compare_optimizers imports it lazily and names it when missing. -->
+  <!-- pip: cma -->
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

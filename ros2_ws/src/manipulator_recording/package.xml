@@ -18,7 +18,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- mcap-ros2-support has a rosdep key (ros/rosdistro rosdep/python.yaml, a pip installer); the
-       MCAP library and its compressors have none: docker/Dockerfile installs these with pip: -->
+       MCAP library and its compressors have none (docker/Dockerfile installs them with pip, one per line below) -->
   <exec_depend>mcap-ros2-support</exec_depend>
   <!-- pip: mcap -->
   <!-- pip: zstandard -->

@@ -108,6 +108,38 @@ def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenar
     return g.controller, out
 
 
+def run(gains_file, scenarios=DEFAULT_SCENARIOS, backend="engine", arm_params_file="", record="", output="",
+        scenarios_file="", rho=RHO) -> dict:
+    """``evaluate`` as a function: validates the arguments as the node validates its parameters and
+    returns the JSON document (``output`` also writes it). The graph backend starts its own rclpy
+    context and node."""
+    values = EVALUATE_PARAMETERS.validate({"gains_file": str(gains_file), "scenarios": list(scenarios),
+                                           "backend": backend, "arm_params_file": arm_params_file,
+                                           "record": str(record), "output": str(output),
+                                           "scenarios_file": scenarios_file, "rho": rho})
+    if values["backend"] == "graph":
+        import rclpy
+        from rclpy.parameter import Parameter
+
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx)
+        try:
+            node = EvaluateNode(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in values.items()])
+            try:
+                return node.run()
+            finally:
+                node.destroy_node()
+        finally:
+            ctx.try_shutdown()
+    controller, results = evaluate_engine(values["gains_file"], values["scenarios"], values["arm_params_file"],
+                                          values["record"], values["scenarios_file"], values["rho"])
+    doc = {"controller": controller, "backend": "engine", "gains_file": str(gains_file), "scenarios": results}
+    if values["output"]:
+        Path(values["output"]).parent.mkdir(parents=True, exist_ok=True)
+        Path(values["output"]).write_text(json.dumps(doc, indent=1) + "\n")
+    return doc
+
+
 # ----------------------------------------------------------------------------------------------
 # graph backend
 # ----------------------------------------------------------------------------------------------
@@ -184,12 +216,12 @@ class EvaluateNode(Node):
     def __init__(self, **kwargs):
         super().__init__(f"evaluate_{os.getpid()}", **kwargs)
         self.p = EVALUATE_PARAMETERS.declare(self)
+        self._executor = SingleThreadedExecutor(context=self.context)
+        self._executor.add_node(self)
         try:
             get_scenarios(self.p["scenarios"], self.p["scenarios_file"] or None)
         except ValueError as exc:
             raise ConfigError("scenarios", str(exc)) from None
-        self._executor = SingleThreadedExecutor()
-        self._executor.add_node(self)
 
     def run(self) -> dict:
         p = self.p

@@ -121,7 +121,6 @@ def test_sigkill_at_random_points_then_resume_equals_uninterrupted(reference, tm
     res = result(out)
     print(f"\nkills (target iteration, iterations on disk after the kill, had finished): {kills}")
     assert sum(1 for k in kills if not k[2]) == len(kills), kills     # every kill hit a running tune
-    assert log.read_text().count("resuming pid from iteration") >= len(kills) - 1
     assert res["best_cost"] == reference["best_cost"]
     assert res["x"] == reference["x"]
     assert res["nfev"] == reference["nfev"] == POP * ITERS

@@ -248,7 +248,7 @@ def test_resume_refuses_another_configuration_naming_the_field(reference_run, tm
     (out / "checkpoint.pkl").write_bytes((ref_out / "checkpoint.pkl").read_bytes())
     if change == "bounds":
         f = tmp_path / "b.yaml"
-        f.write_text("p: [0.0, 3000.0]\n")
+        f.write_text("p: [10.0, 3000.0]\n")
         change = ["-p", f"bounds_file:={f}"]
     elif change == "arm":
         f = tmp_path / "arm.yaml"

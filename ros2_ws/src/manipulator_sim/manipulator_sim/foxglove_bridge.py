@@ -266,12 +266,10 @@ def subscription_qos(publisher_qos, best_effort: bool = False, max_depth: int = 
 
 
 def message_definition(type_name: str) -> str:
-    """The full ``ros2msg`` definition text of ``type_name`` as rosbag2 writes it (the recording
-    package's, where it is installed; else cooa_tuner's, which builds the same text)."""
-    try:
-        from manipulator_recording.msgdefs import message_definition as md
-    except ImportError:
-        from cooa_tuner.mcap_io import message_definition as md
+    """The full ``ros2msg`` definition text of ``type_name`` as rosbag2 writes it
+    (:mod:`manipulator_sim.message_definitions`, the text MCAP recordings carry too)."""
+    from .message_definitions import message_definition as md
+
     return md(type_name)
 
 

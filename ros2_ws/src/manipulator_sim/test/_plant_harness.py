@@ -45,12 +45,14 @@ def format_param(v) -> str:
 class PlantProcess:
     """``ros2 run manipulator_sim plant --ros-args -p ...`` with stdout/stderr in files."""
 
-    def __init__(self, params: dict, log_dir: Path, name: str = "plant"):
+    def __init__(self, params: dict, log_dir: Path, name: str = "plant", namespace: str = ""):
         log_dir = Path(log_dir)
         log_dir.mkdir(parents=True, exist_ok=True)
         self.out_path = log_dir / f"{name}.stdout"
         self.err_path = log_dir / f"{name}.stderr"
         cmd = [ros2_executable(), "run", "manipulator_sim", "plant", "--ros-args"]
+        if namespace:
+            cmd += ["-r", f"__ns:={namespace}"]
         for k, v in params.items():
             cmd += ["-p", f"{k}:={format_param(v)}"]
         self.cmd = cmd
@@ -98,7 +100,7 @@ class PlantClient:
     JointState from inside the subscription callback (the fastest round trip), as a stamped command
     with the state's stamp (``stamped=False``: a plain-only client, answering with plain commands)."""
 
-    def __init__(self, name: str = "plant_test_client", stamped: bool = True):
+    def __init__(self, name: str = "plant_test_client", stamped: bool = True, namespace: str = ""):
         import rclpy
         from rclpy.experimental import EventsExecutor
         from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -111,7 +113,7 @@ class PlantClient:
 
         self.ctx = rclpy.Context()
         rclpy.init(context=self.ctx, signal_handler_options=SignalHandlerOptions.NO)
-        self.node = rclpy.create_node(name, context=self.ctx)
+        self.node = rclpy.create_node(name, context=self.ctx, namespace=namespace or None)
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.node.create_publisher(Float64MultiArray, "joint_torques", qos)
         self.stamped = stamped

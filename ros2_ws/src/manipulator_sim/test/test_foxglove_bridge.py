@@ -627,7 +627,7 @@ def test_replay_of_a_headless_recording_reaches_a_client(tmp_path):
     from rclpy.serialization import deserialize_message
     from sensor_msgs.msg import JointState
 
-    from cooa_tuner import mcap_io
+    import manipulator_recording as mcap_io
 
     _env()
     stop_graph()                                      # only the replay on the domain (its /clock)
@@ -646,7 +646,7 @@ def test_replay_of_a_headless_recording_reaches_a_client(tmp_path):
     replay = None
     c = None
     try:
-        replay = Proc(tmp_path, "replay", ["cooa_tuner", "replay", str(path), "--loop"])
+        replay = Proc(tmp_path, "replay", ["manipulator_recording", "replay", str(path), "--loop"])
         c = FoxgloveClient(bridge.port)
         assert c.until(lambda: js_topic in c.channels, 30), (sorted(c.channels), replay.text()[-1000:])
         assert c.channels[js_topic]["schemaName"] == "sensor_msgs/msg/JointState"

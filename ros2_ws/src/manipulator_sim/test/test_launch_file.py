@@ -138,14 +138,14 @@ def _declared_parameters(pkg, exe) -> set:
         from manipulator_sim.foxglove_bridge import PARAMETERS
 
         return set(PARAMETERS.names()) | {"use_sim_time"}
+    from manipulator_sim.parameters import ParameterTable
+
     module = __import__(_console_scripts(pkg)[exe], fromlist=["x"])
-    table = getattr(module, "PARAMETERS", None)
-    if table is not None and hasattr(table, "names"):
-        names = set(table.names())
-    elif hasattr(module, "PARAMETER_DEFAULTS"):
-        names = set(module.PARAMETER_DEFAULTS)
-    else:  # parameters declared one by one
-        names = set(re.findall(r"declare_parameter\(\s*\"(\w+)\"", Path(module.__file__).read_text()))
+    # every node declares its parameters from ParameterTable(s) it names at module level
+    names = set()
+    for value in vars(module).values():
+        if isinstance(value, ParameterTable):
+            names |= set(value.names())
     assert names, f"no parameters found for {pkg} {exe}"
     return names | {"use_sim_time"}
 

@@ -382,9 +382,10 @@ def test_divergence_stops_the_episode_and_reset_restarts(lockstep_plant, client)
 def test_lockstep_plain_only_client_steps_once_per_command(log_dir):
     """A client that never sends stamped commands (a plain ros2_control-style commander answering
     every state exactly once) drives the lockstep plant too, with the same states as plant_step."""
+    # a namespace of its own: the module's stamped client must not be seen by this plant
     p = H.PlantProcess({"mode": "lockstep", "rate_hz": RATE, "lockstep_resend_s": 10.0,
-                        "marker_rate_hz": 0.0}, log_dir, "plain_only")
-    c = H.PlantClient("plain_only_client", stamped=False)
+                        "marker_rate_hz": 0.0}, log_dir, "plain_only", namespace="/plain_only")
+    c = H.PlantClient("plain_only_client", stamped=False, namespace="/plain_only")
     try:
         assert c.wait_for_state(0, timeout=30) is not None, p.stderr()
         q0 = [0.0, -0.7, -1.0]
@@ -464,8 +465,9 @@ def test_invalid_parameters_refuse_to_start(tmp_path):
 # ----------------------------------------------------------------------------------------------
 
 def test_realtime_holds_command_rejects_bad_and_stops_on_sigterm(log_dir, record_property):
+    # command_timeout_s long: this test holds one command (the plant pauses after the timeout otherwise)
     p = H.PlantProcess({"mode": "realtime", "rate_hz": RATE, "timing_period_s": 0.3,
-                        "marker_rate_hz": 30.0}, log_dir, "realtime")
+                        "marker_rate_hz": 30.0, "command_timeout_s": 60.0}, log_dir, "realtime")
     c = H.PlantClient("plant_test_client_rt")
     try:
         assert c.wait_for_state(0, timeout=30) is not None, p.stderr()
@@ -483,8 +485,10 @@ def test_realtime_holds_command_rejects_bad_and_stops_on_sigterm(log_dir, record
         tau = [0.5, 0.2, -0.1]
         c.send(tau)
         assert c.spin_until(lambda: c.states[-1][3].tolist() == tau, 2.0), "command not applied"
-        t = c.wait_for_timing(timeout=2.0)
-        assert t.mode == "realtime" and t.achieved_rate_hz > 500.0
+        # a report whose window lies after the first command (the first one may straddle it: steps
+        # count from the first command on)
+        t = c.wait_for_timing(lambda m: m.achieved_rate_hz > 500.0, timeout=3.0)
+        assert t is not None and t.mode == "realtime", "no report above 500 Hz after the first command"
         r0 = t.rejected_commands
         for bad in ([math.nan, 0.0, 0.0], [1.0], []):
             c.send(bad)
