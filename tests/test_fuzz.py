@@ -101,12 +101,11 @@ def _loaders():
     from manipulator_sim.dynamics import ArmParams
     from manipulator_sim.scenarios import load_scenarios
     from manipulator_sim.trajectories import load_trajectory
-    from nn_pid_controller.bounds import load_bounds, search_space
+    from nn_pid_controller.bounds import controller_search_space
     from nn_pid_controller.gains import load_gains
 
-    def bounds(path):
-        o = load_bounds(path)
-        search_space("nn_pid", o) if o else None
+    def bounds(path):   # as tune reads a bounds file
+        controller_search_space("nn_pid", path)
 
     return {"gains": load_gains, "bounds": bounds, "scenarios": load_scenarios,
             "trajectory": lambda p: load_trajectory(str(p)).sample(50, 1e-3),

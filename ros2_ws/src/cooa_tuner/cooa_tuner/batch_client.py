@@ -38,9 +38,11 @@ class BatchClient:
     (:meth:`cooa_tuner.engine.EpisodeEngine.digest` of the same definition); None = the servers'
     own parameters, no check."""
 
-    def __init__(self, node, call_timeout: float = 60.0, dead_ttl: float = 60.0, objective: dict | None = None):
+    def __init__(self, node, call_timeout: float = 60.0, dead_ttl: float = 60.0, objective: dict | None = None,
+                 should_stop=None):
         self.node = node
         self.objective = dict(objective or {})
+        self.should_stop = should_stop or (lambda: False)   # e.g. a SIGINT/SIGTERM flag
         self.call_timeout = float(call_timeout)
         self.dead_ttl = float(dead_ttl)
         self._dead = {}
@@ -162,8 +164,8 @@ class BatchClient:
                 self._in_flight.append((self._client(srv), fut))
             deadline = time.monotonic() + self.call_timeout
             while not done.wait(0.1):
-                if not self.node.context.ok():
-                    raise Interrupted("the ROS context was shut down (interrupted) while waiting for episode servers")
+                if not self.node.context.ok() or self.should_stop():
+                    raise Interrupted("interrupted while waiting for episode servers")
                 if time.monotonic() > deadline:
                     break
             retry = []

@@ -367,8 +367,9 @@ class TunerNode(Node):
     on demand. :meth:`run` tunes (blocking, in the calling thread) while an executor thread serves the
     node's callbacks."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, stop=None, **kwargs):
         super().__init__("cooa_tuner", **kwargs)
+        self._stop = stop   # a SignalFlag (true once SIGINT/SIGTERM came) or None
         values = TUNE_PARAMETERS.declare(self)
         self.cfg = TuneConfig(**values)
         self.cfg.command = default_command(self.cfg)
@@ -377,7 +378,8 @@ class TunerNode(Node):
 
         self._progress_message = progress_message
         self.pub = self.create_publisher(TuningProgress, "/tuning/progress", 10)
-        self.client = BatchClient(self, call_timeout=self.cfg.call_timeout, objective=self.setup.request_fields)
+        self.client = BatchClient(self, call_timeout=self.cfg.call_timeout, objective=self.setup.request_fields,
+                                  should_stop=lambda: self.stopping)
         log = self.get_logger()
         self.client.on_server_failed = lambda name, k: log.warning(
             f"{name} did not answer within {self.cfg.call_timeout:.0f} s: its {k} candidates go to the other servers")
@@ -401,11 +403,17 @@ class TunerNode(Node):
         while self.local_server.service_name not in self.client.live_servers():
             if time.monotonic() > t_end:
                 raise EvaluationError("the in-process episode server did not come up")
-            if not self.context.ok():
+            if not self.context.ok() or self.stopping:
                 raise Interrupted("interrupted while starting the in-process episode server")
             time.sleep(0.1)
 
+    @property
+    def stopping(self) -> bool:
+        return self._stop is not None and bool(self._stop)
+
     def evaluate(self, X):
+        if self.stopping:
+            raise Interrupted("interrupted")
         try:
             return self.client.evaluate(self.cfg.controller, X, self.cfg.scenarios)[0]
         except NoServers:
@@ -461,17 +469,18 @@ class TunerNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    from manipulator_sim.callbacks import init
+
+    stop = init(args)   # SIGINT/SIGTERM set a flag: COOA stops between evaluations, the context stays valid
     node = None
     rc = 0
     try:
-        node = TunerNode()
+        node = TunerNode(stop=stop)
         node.run()
     except ConfigError as exc:
         print(f"tune: {exc}", file=sys.stderr)
         rc = 2
     except (KeyboardInterrupt, ExternalShutdownException, Interrupted):
-        # the signal shut the context down: no ROS logging (rosout) any more
         print("[INFO] [cooa_tuner]: interrupted: the checkpoint of the last finished iteration is kept; "
               "resume with -p resume:=true", file=sys.stderr, flush=True)
     except (EvaluationError, ValueError) as exc:
@@ -481,6 +490,7 @@ def main(args=None):
             print(f"tune: {exc}", file=sys.stderr)
         rc = 1
     finally:
+        stop.ignore()
         if node is not None:
             node.close()
             node.destroy_node()

@@ -292,6 +292,10 @@ class ReplayNode(Node):
                 self.publish_clock(m.log_time_ns)
                 clock_ns, last_clock_wall = m.log_time_ns, now
             self.pubs[m.topic].publish(m.data)
+            if n == 0:
+                # the schedule starts when the first message is out: a slow first publish (DDS
+                # matching, a loaded machine) must not make the rest of the recording overdue
+                wall0 = time.perf_counter()
             if self.markers is not None:
                 self.markers.on_message(m.topic, m.data, m.log_time_ns, now)
             last_ns = m.log_time_ns

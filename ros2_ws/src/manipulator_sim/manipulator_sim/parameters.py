@@ -232,13 +232,23 @@ class ParameterTable:
         return out
 
     def markdown(self) -> str:
-        """The table as Markdown rows (name, type, default, read-only, description): for the docs."""
-        rows = ["| parameter | type | default | changeable at run time | description |",
+        """The table as Markdown rows (name, type, default, changeable, description): for the docs
+        (``tools/docs_tables`` writes them into the README; a test checks they match)."""
+        def fmt(v):
+            if isinstance(v, bool):
+                return "true" if v else "false"
+            if isinstance(v, str):
+                return repr(v)
+            if isinstance(v, list):
+                return "[" + ", ".join(fmt(x) for x in v) + "]"
+            return repr(v)
+
+        rows = ["| parameter | type | default | changes at run time | description |",
                 "|---|---|---|---|---|"]
         for p in self:
             c = p.constraints_text()
-            rows.append(f"| `{p.name}` | {p.type} | `{p.default!r}` | {'no' if p.read_only else 'yes'} | "
-                        f"{p.description}{f' ({c})' if c else ''} |")
+            text = f"{p.description}{f' ({c})' if c else ''}".replace("|", "\\|")
+            rows.append(f"| `{p.name}` | {p.type} | `{fmt(p.default)}` | {'no' if p.read_only else 'yes'} | {text} |")
         return "\n".join(rows)
 
     # -- rclpy ---------------------------------------------------------------------------------

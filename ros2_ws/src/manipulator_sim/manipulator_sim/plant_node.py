@@ -58,7 +58,7 @@ from manipulator_interfaces.msg import PlantTiming
 from manipulator_interfaces.srv import ResetArm
 
 from . import topics
-from .callbacks import guarded
+from .callbacks import guarded, init
 from .dynamics import plant_step
 from .lockstep import TAKEN, CommandMatcher, check_torques, read_stamped
 from .parameters import ConfigError
@@ -421,7 +421,7 @@ class PlantNode(Node):
 
 def main(args=None) -> int:
     try:
-        rclpy.init(args=args)
+        stop = init(args)   # SIGINT/SIGTERM set a flag: the loop below ends between callbacks
     except Exception as exc:  # noqa: BLE001 - e.g. malformed --ros-args
         print(f"plant: cannot initialize ROS: {exc}\n(hint: parameter arrays need one element type, "
               f"e.g. initial_position:=[0.0,-0.7,-1.0])", file=sys.stderr)
@@ -439,9 +439,9 @@ def main(args=None) -> int:
         executor = EventsExecutor()
         executor.add_node(node)
         node.start()
-        while rclpy.ok() and not node.finished and not node.interrupted:
+        while rclpy.ok() and not node.finished and not node.interrupted and not stop:
             executor.spin_once(timeout_sec=0.1)
-        if node.finished and not node.interrupted:  # let the last messages reach their subscribers
+        if node.finished and not node.interrupted and not stop:  # let the last messages reach their subscribers
             end = time.monotonic() + 0.3
             while time.monotonic() < end and rclpy.ok():
                 executor.spin_once(timeout_sec=0.05)
@@ -452,6 +452,7 @@ def main(args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        stop.ignore()
         if node is not None:
             node.stop()
             node.destroy_node()

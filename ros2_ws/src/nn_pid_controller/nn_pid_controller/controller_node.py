@@ -168,7 +168,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
-from manipulator_sim.callbacks import guarded  # noqa: E402
+from manipulator_sim.callbacks import guarded, init  # noqa: E402
 from manipulator_sim.lockstep import plain_command, stamped_command  # noqa: E402
 
 
@@ -264,7 +264,7 @@ class ControllerNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    stop = init(args)   # SIGINT/SIGTERM set a flag: the loop below ends between callbacks
     # the EventsExecutor driven by a spin_once loop keeps up with 1 kHz (the default executor does not;
     # see ../shared/notes/ros2-jazzy-from-pypi.md)
     from rclpy.experimental import EventsExecutor
@@ -275,7 +275,7 @@ def main(args=None):
         node = ControllerNode()
         executor = EventsExecutor()
         executor.add_node(node)
-        while rclpy.ok() and not node.interrupted:
+        while rclpy.ok() and not node.interrupted and not stop:
             executor.spin_once(timeout_sec=0.1)
     except ConfigError as exc:
         print(f"controller: {exc}", file=sys.stderr)
@@ -283,6 +283,7 @@ def main(args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        stop.ignore()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
