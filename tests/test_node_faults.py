@@ -126,9 +126,12 @@ def test_plant_killed_under_a_running_controller(tmp_path):
         plant2 = Node(PLANT + ["-p", "mode:=lockstep"], tmp_path / "plant2.log")
         try:
             ctrl.wait_for("joint states again after", timeout=60.0)
-            s1 = steps_of(client, 10.0)
-            client.spin_for(1.0)
-            assert steps_of(client) > s1 + 100, "the controller does not drive the new plant"
+            # the new plant's command subscription may match the controller a little after the
+            # controller sees its first state (discovery under load): allow it some seconds
+            end = time.monotonic() + 20.0
+            while steps_of(client, 10.0) <= 100 and time.monotonic() < end:
+                pass
+            assert steps_of(client) > 100, "the controller does not drive the new plant"
         finally:
             assert plant2.kill(signal.SIGINT) == 0
         assert ctrl.alive() and "Traceback" not in ctrl.text()

@@ -270,7 +270,7 @@ def test_episode_server_and_tune_parameters(tmp_path):
         finally:
             pc.close()
     finally:
-        assert stop(tune) == 0
-        assert stop(srv) == 0
+        rcs = (stop(tune), stop(srv))   # both stopped before any assertion
         slog.close()
         tlog.close()
+    assert rcs == (0, 0), rcs
