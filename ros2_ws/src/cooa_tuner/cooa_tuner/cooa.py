@@ -73,7 +73,7 @@ from scipy.optimize import OptimizeResult
 
 __all__ = ["Coot", "minimize", "STATE_VERSION"]
 
-STATE_VERSION = 1
+STATE_VERSION = 2
 
 _LEADER_SELECTION = ("index", "random")
 _LEADER_EVALUATION = ("sequential", "batch")
@@ -192,6 +192,9 @@ class Coot:
         self._pending: Optional[np.ndarray] = None
         self._pending_leader_of: Optional[np.ndarray] = None  # members phase: leader index per member
         self._cursor = 0  # leaders phase: next leader (sequential) / first leader of the batch
+        self._leader_draws = None  # sequential: the pre-drawn (R, R3, plus) of leaders _draws_from..NL-1
+        self._draws_from = 0
+        self.nfev_total = 0  # every row evaluated, the discarded speculative leader trials included
 
     # ------------------------------------------------------------------ validation helpers
     def _check_x0(self, x0: Any) -> Optional[np.ndarray]:
@@ -255,14 +258,18 @@ class Coot:
             raise RuntimeError("tell() called without a pending ask()")
         X = self._pending
         c = self._check_costs(costs, X.shape[0])
-        self.nfev += X.shape[0]
-        self._track_best(X, c)
-        if self.phase == "init":
-            self._tell_initial(X, c)
-        elif self.phase == "members":
-            self._tell_members(X, c)
+        self.nfev_total += X.shape[0]
+        phase = self.phase
+        if phase == "leaders":
+            used = self._tell_leaders(X, c)     # the rows the algorithm consumed (see _leader_trials)
+            self.nfev += used
         else:
-            self._tell_leaders(X, c)
+            self.nfev += X.shape[0]
+            self._track_best(X, c)
+        if phase == "init":
+            self._tell_initial(X, c)
+        elif phase == "members":
+            self._tell_members(X, c)
         self._pending = None
         self._pending_leader_of = None
 
@@ -385,30 +392,64 @@ class Coot:
         self._cursor = 0
 
     def _leader_trials(self) -> np.ndarray:
+        """The leader trials (eqs. 129-130) to evaluate next.
+
+        ``batch``: every remaining leader's trial around the g of the start of the phase.
+        ``sequential`` (COOT.m): leader m's trial uses the g that leader m - 1's trial may just have
+        replaced. Evaluated one at a time that is ``n_leaders`` calls of ``fun`` per iteration, each
+        too small to fill the engine's lanes. Here it is evaluated *speculatively*, with the very same
+        result: the random draws of all remaining leaders are made first, in COOT.m's order (they do
+        not depend on g), every remaining trial is built around the current g and the rows go out
+        in one batch; :meth:`_tell_leaders` applies them in leader order up to and including the first
+        one that improves g, and the trials after it -- built around the old g -- are discarded and
+        built again around the new g from the same draws in the next batch. So the sequence of
+        positions, costs and updates is the sequential algorithm's, bit for bit (tested), in about
+        1 + (improvements per iteration) calls; ``nfev`` counts the consumed evaluations, as COOT.m,
+        ``nfev_total`` every row evaluated."""
         rng = self.rng
         _, B = self._iteration_coefficients()
         if self.leader_evaluation == "sequential":
-            idx = np.array([self._cursor])
+            if self._leader_draws is None:
+                draws = []
+                for _ in range(self._cursor, self.n_leaders):
+                    R1, R31 = self._scalar_or_vector(1)
+                    plus1 = rng.random(1) < 0.5
+                    draws.append((R1[0], R31[0], bool(plus1[0])))
+                self._leader_draws, self._draws_from = draws, self._cursor
+            idx = np.arange(self._cursor, self.n_leaders)
+            sel = [self._leader_draws[m - self._draws_from] for m in idx]
+            R = np.array([d[0] for d in sel])
+            R3 = np.array([d[1] for d in sel])
+            plus = np.array([d[2] for d in sel], dtype=bool)
         else:
             idx = np.arange(self._cursor, self.n_leaders)
-        n = idx.size
-        R, R3 = self._scalar_or_vector(n)
-        plus = rng.random(n) < 0.5                          # eq. 129, else eq. 130
+            n = idx.size
+            R, R3 = self._scalar_or_vector(n)
+            plus = rng.random(n) < 0.5                      # eq. 129, else eq. 130
         g = self.gbest
         mirror = -g if self.reflection == "origin" else (self.lo + self.hi) - g
         base = np.where(plus[:, None], g, mirror)
         T = B * R3 * np.cos(2.0 * np.pi * R) * (g - self.leaders[idx]) + base
         return np.clip(T, self.lo, self.hi)
 
-    def _tell_leaders(self, X: np.ndarray, c: np.ndarray) -> None:
+    def _tell_leaders(self, X: np.ndarray, c: np.ndarray) -> int:
+        """Apply the trials in leader order; returns how many rows were consumed (sequential: up to
+        and including the first that improves g; batch: all)."""
+        used = 0
         for r in range(X.shape[0]):
             m = self._cursor
+            used += 1
+            self._cursor += 1
             if c[r] < self.gbest_cost:  # only a trial better than g is kept; the old g goes to L_m
                 self.leaders[m], self.leader_costs[m] = self.gbest, self.gbest_cost
                 self.gbest[:], self.gbest_cost = X[r], float(c[r])
-            self._cursor += 1
+                if self.leader_evaluation == "sequential":
+                    break              # the later trials were built around the old g
+        self._track_best(X[:used], c[:used])   # before the iteration's history entry
         if self._cursor >= self.n_leaders:
+            self._leader_draws = None
             self._end_iteration()
+        return used
 
     def _track_best(self, X: np.ndarray, c: np.ndarray) -> None:
         i = int(np.argmin(c))
@@ -437,7 +478,7 @@ class Coot:
         else:
             status, message = 0, "Maximum number of iterations reached"
         return OptimizeResult(
-            x=self.best_x.copy(), fun=self.best_cost, nfev=self.nfev, nit=self.nit,
+            x=self.best_x.copy(), fun=self.best_cost, nfev=self.nfev, nfev_total=self.nfev_total, nit=self.nit,
             history=np.array(self.history), success=status == 0, status=status, message=message,
             gbest=self.gbest.copy(), gbest_fun=self.gbest_cost,
             leaders=self.leaders.copy(), leader_costs=self.leader_costs.copy(),
@@ -463,7 +504,10 @@ class Coot:
             "version": STATE_VERSION,
             "config": self._config(),
             "rng": {"bit_generator": type(bg).__name__, "state": copy.deepcopy(bg.state)},
-            "phase": self.phase, "nit": self.nit, "nfev": self.nfev, "cursor": self._cursor,
+            "phase": self.phase, "nit": self.nit, "nfev": self.nfev, "nfev_total": self.nfev_total,
+            "cursor": self._cursor,
+            "leader_draws": None if self._leader_draws is None else copy.deepcopy(self._leader_draws),
+            "draws_from": self._draws_from,
             "history": list(self.history),
             "members": self.members.copy(), "member_costs": self.member_costs.copy(),
             "leaders": self.leaders.copy(), "leader_costs": self.leader_costs.copy(),
@@ -496,6 +540,9 @@ class Coot:
         self.rng = rng
         self._x0 = None if cfg.get("x0") is None else np.array(cfg["x0"], dtype=float)
         self.phase, self.nit, self.nfev, self._cursor = state["phase"], int(state["nit"]), int(state["nfev"]), int(state["cursor"])
+        self.nfev_total = int(state.get("nfev_total", self.nfev))
+        self._leader_draws = copy.deepcopy(state.get("leader_draws"))
+        self._draws_from = int(state.get("draws_from", 0))
         self.history = [float(h) for h in state["history"]]
         self.members = np.array(state["members"], dtype=float)
         self.member_costs = np.array(state["member_costs"], dtype=float)

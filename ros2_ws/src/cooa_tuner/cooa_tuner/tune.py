@@ -286,7 +286,8 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None, setup: T
     best_x = space.to_params(opt.best_x)
     result = {"controller": cfg.controller, "seed": cfg.seed, "population": cfg.population,
               "iterations": cfg.iterations, "scenarios": list(cfg.scenarios), "best_cost": float(opt.best_cost),
-              "nfev": int(opt.nfev), "wall_s": wall, "x": [float(v) for v in best_x],
+              "nfev": int(opt.nfev), "nfev_total": int(opt.nfev_total), "wall_s": wall,
+              "x": [float(v) for v in best_x],
               "parameter_names": list(space.names), "derivative_start": cfg.derivative_start,
               "cooa": {k: getattr(cfg, k) for k in COOA_OPTIONS},
               "search_space": space.describe(), "bound_hits": space.bound_hits(best_x),

@@ -271,10 +271,28 @@ def test_nfev_counts_rows_and_batches_are_whole_groups(leader_evaluation):
     res = minimize(rec, [(-1.0, 1.0)] * 4, population=N, iterations=G, seed=0,
                    leader_evaluation=leader_evaluation)
     NL, NM = 3, 27  # ceil(0.1 * 30)
-    assert res.nfev == rec.rows == N * G
+    assert res.nfev == N * G
     sizes = [b.shape[0] for b in rec.batches]
-    per_iteration = [NM] + ([1] * NL if leader_evaluation == "sequential" else [NL])
-    assert sizes == [N] + per_iteration * (G - 1)
+    assert sizes[0] == N
+    if leader_evaluation == "batch":
+        assert rec.rows == N * G
+        assert sizes == [N] + [NM, NL] * (G - 1)
+    else:
+        # speculative: every remaining leader's trial in one batch, again after each improvement of g
+        assert rec.rows == res.nfev_total >= res.nfev
+        iterations, cur = [], None
+        for b in sizes[1:]:
+            if b == NM:
+                cur = []
+                iterations.append(cur)
+            else:
+                cur.append(b)
+        assert len(iterations) == G - 1
+        for leader_batches in iterations:
+            # the first batch holds every leader; each later one the leaders after an improvement
+            assert leader_batches[0] == NL and 1 <= len(leader_batches) <= NL
+            assert all(later < earlier for earlier, later in zip(leader_batches, leader_batches[1:]))
+        assert len(sizes) < 1 + (G - 1) * (1 + NL)      # fewer calls than one trial at a time
     assert all(b.dtype == np.float64 and b.flags.c_contiguous for b in rec.batches)
 
 
