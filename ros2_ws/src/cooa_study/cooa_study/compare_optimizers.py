@@ -27,6 +27,10 @@ also maps NaN/inf to +inf):
   becomes equal; the nfev column shows it);
 * random search: ``budget`` uniform points in the box, in batches of ``population``.
 
+COOA's count is the evaluations the algorithm consumes (COOT.m's ``population * iterations``); its
+sequential leader phase also evaluates a few trials speculatively and discards them (reported as
+``nfev_total``; they only save wall time, the search is the sequential one).
+
 **COOA's origin bias** (``--origin-shift F``, may be given several times): the same COOA runs (same seeds)
 on the box mapped affinely, per dimension, to ``z = (u - lo) / (hi - lo) - F``, i.e. ``z in [-F, 1 - F]``
 with the fitness evaluated at ``u = lo + (z + F) (hi - lo)``. In these coordinates zero sits at the
@@ -134,7 +138,9 @@ def run_cooa(fun, bounds, budget, seed, population, **options) -> dict:
 
     f = Counted(fun)
     res = minimize(f, bounds, population=population, iterations=max(1, budget // population), seed=seed, **options)
-    return {"fun": float(res.fun), "x": np.asarray(res.x, float), "nfev": f.rows}
+    # nfev: the evaluations COOA consumes (COOT.m's count, the budget); the sequential leader phase
+    # also evaluates trials speculatively that it then discards (nfev_total, the rows fun saw)
+    return {"fun": float(res.fun), "x": np.asarray(res.x, float), "nfev": int(res.nfev), "nfev_total": f.rows}
 
 
 def shifted_origin(fun, bounds, fraction: float):
