@@ -33,7 +33,7 @@ Environment: ``SEEDS`` (``1,2,3,4,5``), ``REPRODUCE_POPULATION`` (100), ``REPROD
 ``REPRODUCE_DOCS``, ``REPRODUCE_STUDY_DIR``, ``REPRODUCE_INSTALL_GAINS``, ``REPRODUCE_COMPARE`` (1; 0 skips
 the comparison), ``REPRODUCE_COMPARE_BUDGET`` (10000), ``REPRODUCE_COMPARE_POPULATION`` (100),
 ``REPRODUCE_ORIGIN_SHIFT`` (0.3), ``REPRODUCE_WIDEN_CHECK`` (0), ``REPRODUCE_DOMAIN_ID`` (the one
-ROS_DOMAIN_ID of the whole study, 0-101; default 1 + pid % 101).
+ROS_DOMAIN_ID of the whole study, 0-101; default one of the study's range 90-99, manipulator_sim.dds).
 """
 from __future__ import annotations
 
@@ -147,8 +147,11 @@ def settings(env=None, root=None, widen_check=None) -> dict:
             raise ConfigError(f"REPRODUCE_DOMAIN_ID must be an integer in 0-{MAX_DOMAIN_ID}, got {dom_raw!r}") from None
         if not 0 <= domain <= MAX_DOMAIN_ID:
             raise ConfigError(f"REPRODUCE_DOMAIN_ID must be in 0-{MAX_DOMAIN_ID}, got {domain}")
-    else:
-        domain = 1 + os.getpid() % MAX_DOMAIN_ID
+    else:  # the study's own range (manipulator_sim.dds: 90-99), clear of test sessions and the demo
+        from manipulator_sim.dds import RANGES
+
+        lo, hi = RANGES["study"]
+        domain = lo + os.getpid() % (hi - lo + 1)
     shift_raw = env.get("REPRODUCE_ORIGIN_SHIFT", "0.3").strip()
     try:
         shift = float(shift_raw)
