@@ -73,6 +73,18 @@ def steps_of(client, timeout=3.0):
     return client.timing[-1].steps
 
 
+def assert_driven(client, s0, *nodes, timeout=15.0):
+    """The steps pass s0 + 100 within ``timeout`` (a loaded machine may pause the pair for a while: the
+    behaviour under test is that it runs again, not how soon); on failure the nodes' logs say why."""
+    end = time.monotonic() + timeout
+    s = steps_of(client)
+    while s <= s0 + 100 and time.monotonic() < end:
+        client.spin_for(0.2)
+        s = steps_of(client)
+    logs = "\n".join(f"--- {n.log.name}:\n{n.text()[-1500:]}" for n in nodes)
+    assert s > s0 + 100, f"the plant is not driven: {s} steps, {s0} {timeout:g} s before\n{logs}"
+
+
 @pytest.mark.parametrize("mode", ["lockstep", "realtime"])
 def test_controller_killed_under_a_running_plant(mode, tmp_path):
     plant = Node(PLANT + ["-p", f"mode:={mode}", "-p", "command_timeout_s:=0.2"], tmp_path / "plant.log")
@@ -84,7 +96,7 @@ def test_controller_killed_under_a_running_plant(mode, tmp_path):
         ctrl.wait_for("controller 'pid'")
         s0 = steps_of(client, 30.0)
         client.spin_for(1.0)
-        assert steps_of(client) > s0 + 100, "the controller does not drive the plant"
+        assert_driven(client, s0, plant, ctrl)
         ctrl.kill()
         plant.wait_for("no torque command for", timeout=10.0)
         assert plant.alive()
@@ -100,7 +112,7 @@ def test_controller_killed_under_a_running_plant(mode, tmp_path):
             ctrl2.wait_for("controller 'pid'")
             s2 = steps_of(client, 30.0)
             client.spin_for(1.0)
-            assert steps_of(client) > s2 + 100
+            assert_driven(client, s2, plant, ctrl2)
         finally:
             assert ctrl2.kill(signal.SIGINT) == 0
         assert "Traceback" not in plant.text()
@@ -119,7 +131,7 @@ def test_plant_killed_under_a_running_controller(tmp_path):
         ctrl.wait_for("controller 'pid'")
         s0 = steps_of(client, 30.0)
         client.spin_for(1.0)
-        assert steps_of(client) > s0 + 100
+        assert_driven(client, s0, plant, ctrl)
         plant.kill()
         ctrl.wait_for("no joint state for", timeout=10.0)
         assert ctrl.alive()

@@ -80,14 +80,14 @@ class BatchClient:
     def ready_servers(self) -> list:
         return [n for n in self.discover() if self._client(n).service_is_ready()]
 
-    def wait_for_servers(self, timeout: float, settle: float = 1.0) -> list:
-        """Wait up to ``timeout`` s for a first server, then ``settle`` s more for others to appear
-        (discovery is gradual: servers started together are seen one after another)."""
+    def wait_for_servers(self, timeout: float, settle: float = 1.0, want: int = 1) -> list:
+        """Wait up to ``timeout`` s for ``want`` servers (at least the first), then ``settle`` s more for
+        others to appear (discovery is gradual: servers started together are seen one after another)."""
         deadline = time.monotonic() + timeout
         names = []
-        while not names and time.monotonic() < deadline:
+        while len(names) < want and time.monotonic() < deadline:
             names = self.live_servers()
-            if not names:
+            if len(names) < want:
                 time.sleep(0.1)
         if names:
             end = time.monotonic() + settle

@@ -20,7 +20,8 @@ Every evaluation is a call of the ``EvaluateBatch`` service carrying the objecti
 reply must carry the same objective digest. With several episode servers on the domain each population
 is split across them (same result as one server); a server that does not answer within
 ``call_timeout`` seconds is set aside and its share goes to the others. When none answers within
-``server_wait`` seconds (or none is left), ``tune`` starts one in-process and says so.
+``server_wait`` seconds (or none is left), ``tune`` starts one in-process and says so; ``min_servers``
+makes it wait (up to ``server_wait``) for that many before the first batch.
 
 COOA searches the controller's :class:`~nn_pid_controller.bounds.SearchSpace` in its search
 coordinates (log10 for log-scaled bounds) and evaluates the mapped parameters. The paper's readings of
@@ -93,6 +94,9 @@ TUNE_PARAMETERS = ParameterTable([
           choices=("original", "sorted")),
     Param("server_wait", "double", 3.0, "seconds to wait for an episode server before starting one "
           "in-process", range=(0.0, 3600.0)),
+    Param("min_servers", "integer", 1, "wait up to server_wait seconds for this many episode servers "
+          "before the first batch (fewer by then: go on with those; more join between batches anyway)",
+          range=(1, 1000)),
     Param("call_timeout", "double", 120.0, "seconds a server may take for its share of a batch before "
           "it is set aside", range=(0.0, math.inf), exclusive_low=True),
     Param("record", "bool", True, "write tuning.mcap at the end"),
@@ -122,6 +126,7 @@ class TuneConfig:
     reflection: str = "origin"
     initial_groups: str = "original"
     server_wait: float = 3.0
+    min_servers: int = 1
     call_timeout: float = 120.0
     record: bool = True
     command: str = ""
@@ -432,7 +437,7 @@ class TunerNode(Node):
                 raise
 
     def run(self) -> dict:
-        servers = self.client.wait_for_servers(self.cfg.server_wait)
+        servers = self.client.wait_for_servers(self.cfg.server_wait, want=self.cfg.min_servers)
         if servers:
             self.get_logger().info(f"episode servers: {', '.join(servers)}")
         result = run_tuning(self.cfg, self.evaluate, log=self.get_logger().info, on_iteration=self.on_iteration,

@@ -137,7 +137,9 @@ def test_sigkill_of_one_of_two_servers_mid_run_gives_the_one_server_result(serve
         out = tmp_path / "two"
         log = tmp_path / "tune.log"
         with open(log, "w") as f:
-            proc = subprocess.Popen(tune_cmd(out), stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
+            # both servers before the first batch (discovery of the second may lag on a loaded machine)
+            proc = subprocess.Popen(tune_cmd(out, ["-p", "min_servers:=2", "-p", "server_wait:=60.0"]),
+                                    stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
         hist = out / "history.csv"
         end = time.monotonic() + 120
         while not (hist.exists() and len(hist.read_text().splitlines()) > 4):
