@@ -4,37 +4,35 @@
 # or -p gains_file:=<this file>.
 #   tuned_by: cooa_tuner tune
 #   controller: pid
-#   seed: 1
+#   seed: 3
 #   population: 100
 #   iterations: 500
 #   iteration: 500
 #   training_scenarios: ['train_ic1', 'train_ic2']
-#   training_cost: 3.6527561628011144e-05
-#   command: ros2 run cooa_tuner tune --ros-args -p controller:=pid -p population:=100 -p iterations:=500 -p seed:=1 -p output_dir:=runs/reproduce/tune/pid
-#   tuning_wall_s: 247.7
-#   tuning_wall_time: 4 min 08 s
-#   study_wall_s: 1164.8
-#   study_wall_time: 19 min 25 s
-#   study: runs/reproduce
-#   reproduced_by: make reproduce (tools/reproduce.py)
-# header: {"tuned_by": "cooa_tuner tune", "controller": "pid", "seed": 1, "population": 100, "iterations": 500, "iteration": 500, "training_scenarios": ["train_ic1", "train_ic2"], "training_cost": 3.6527561628011144e-05, "command": "ros2 run cooa_tuner tune --ros-args -p controller:=pid -p population:=100 -p iterations:=500 -p seed:=1 -p output_dir:=runs/reproduce/tune/pid", "tuning_wall_s": 247.7, "tuning_wall_time": "4 min 08 s", "study_wall_s": 1164.8, "study_wall_time": "19 min 25 s", "study": "runs/reproduce", "reproduced_by": "make reproduce (tools/reproduce.py)"}
+#   training_cost: 9.772571421774382e-06
+#   command: ros2 run cooa_tuner tune --ros-args -p controller:=pid -p population:=100 -p iterations:=500 -p seed:=3 -p output_dir:=runs/reproduce/tune/pid_seed3 -p record:=false
+#   study: docs/study
+#   median_of_seeds: [1, 2, 3, 4, 5]
+#   median_seed: 3
+#   reproduced_by: ros2 run cooa_study reproduce
+# header: {"tuned_by": "cooa_tuner tune", "controller": "pid", "seed": 3, "population": 100, "iterations": 500, "iteration": 500, "training_scenarios": ["train_ic1", "train_ic2"], "training_cost": 9.772571421774382e-06, "command": "ros2 run cooa_tuner tune --ros-args -p controller:=pid -p population:=100 -p iterations:=500 -p seed:=3 -p output_dir:=runs/reproduce/tune/pid_seed3 -p record:=false", "study": "docs/study", "median_of_seeds": [1, 2, 3, 4, 5], "median_seed": 3, "reproduced_by": "ros2 run cooa_study reproduce"}
 /**:
   ros__parameters:
     controller: pid
     derivative_start: first_error
     gains:
       joint1:
-        p: 2499.9971620906113
-        i: 4779.709425029193
-        d: 60.850591417718114
-        i_clamp: 0.25901455355194786
+        p: 12559.159657824583
+        i: 0.0012590739531111019
+        d: 144.8188645178223
+        i_clamp: 306698.21034399903
       joint2:
-        p: 2499.999985139652
-        i: 4999.909051923102
-        d: 60.148729314961834
-        i_clamp: 0.2720310469910244
+        p: 19844.39605444716
+        i: 1.2237034724596196
+        d: 376.3898696011352
+        i_clamp: 741763.4738088896
       joint3:
-        p: 2499.9999888578022
-        i: 9.748605071996805e-08
-        d: 59.83229825541713
-        i_clamp: 94.35102381184137
+        p: 197674.96648858293
+        i: 4.019517939753996
+        d: 612.2645363481308
+        i_clamp: 396238.4612402949
