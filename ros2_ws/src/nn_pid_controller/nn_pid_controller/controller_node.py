@@ -16,6 +16,13 @@ With the plant in lockstep (stamps = simulated time from 0, ``use_sim_time``) ev
 engine's. A state whose stamp equals the last one (a plant re-sending it) gets the last command again
 without stepping the controller; a stamp that goes back (a reset) restarts the controller.
 
+Missed states (a realtime plant whose states this node could not all answer on a loaded machine): the
+step uses the true sample interval, dt = (k - k_last) h, capped at :data:`MAX_GAP_STEPS` periods
+(a longer gap: the plant paused or stopped), for the integral and the differences; with dt = h
+regardless, a derivative over two periods would read as twice the rate and the loop's derivative gain
+would double, which made a realtime soak diverge after 94 s. In lockstep every step is a new k (dt = h),
+so the engine's numbers are unchanged.
+
 Parameters (:data:`CONTROLLER_PARAMETERS`, plus one ``gains.<joint>.<name>`` per gain of the selected
 controller, as ros2_controllers name them): the gains come from ``gains_file`` (default: the package's
 example of ``controller``) and are overridden by ``--params-file best_gains.yaml`` or ``-p``; they may
@@ -77,6 +84,11 @@ def gains_table(spec, vector) -> ParameterTable:
         for name, v in zip(gains_parameter_names(spec), vector))
 
 
+#: Longest gap between two answered states taken as the sample interval (periods); beyond it the
+#: plant paused or stopped, and the step uses this many periods.
+MAX_GAP_STEPS = 100
+
+
 class ControllerCore:
     """Everything the node does per message, without rclpy (also used by tests)."""
 
@@ -123,7 +135,9 @@ class ControllerCore:
         self.state = self.spec.init_state(self.derivative_start)
         self.t0_ns = None
         self.last_ns = None
+        self.last_k = None
         self.steps = 0
+        self.missed = 0
 
     def step(self, stamp_ns: int, q, qd):
         """Returns (is_new_step, t, q_ref, qd_ref, qdd_ref). The results are in self.e/v/tau."""
@@ -136,9 +150,12 @@ class ControllerCore:
         self.last_ns = stamp_ns
         k = int(round((stamp_ns - self.t0_ns) / self.h_ns))
         t = k * self.h
+        n = 1 if self.last_k is None else min(max(k - self.last_k, 1), MAX_GAP_STEPS)
+        self.missed += n - 1
+        self.last_k = k
         q_ref, qd_ref, qdd_ref = self.trajectory.at(t)
         control_step(self.spec.cid, self.params, self.state, np.ascontiguousarray(q, dtype=np.float64),
-                     np.ascontiguousarray(qd, dtype=np.float64), q_ref, qdd_ref, self.h, self.arm_nominal,
+                     np.ascontiguousarray(qd, dtype=np.float64), q_ref, qdd_ref, n * self.h, self.arm_nominal,
                      self.torque_limit, self.e, self.v, self.tau)
         self.steps += 1
         return True, t, q_ref, qd_ref, qdd_ref
