@@ -1,19 +1,8 @@
-"""Message definitions from the ament index, type hashes, type names, and QoS in rosbag2's form.
+"""Message definitions, type hashes and type names for MCAP schemas, and QoS in rosbag2's form.
 
-**Definition text** (``ros2msg`` schema data), exactly as rosbag2's ``LocalMessageDefinitionSource``
-builds it: the type's ``.msg`` file, then for each dependency not yet included (sorted, depth first) a
-line of 80 ``=``, a line ``MSG: <dep>`` with the dependency spelled as in the referring ``.msg``
-(``std_msgs/Header``), and that type's ``.msg`` text. The ``.msg`` files are found through the ament
-index: the ``AMENT_PREFIX_PATH`` prefixes' ``share/<pkg>/msg/``, and the venv's own prefix (the ROS
-wheels install one there).
-
-The dependencies of a ``.msg`` are the field types that are not primitive. rosbag2 finds them with a
-regular expression and a list of primitives that lacks ``wstring`` (so a ``wstring`` field becomes a
-dependency ``pkg/wstring`` that does not exist). Here each field line is parsed: the first token of a
-line that is not empty or a comment, without its array suffix (``T[]``, ``T[N]``, ``T[<=N]``) and string
-bound (``string<=N``, ``wstring<=N``), is a dependency unless it is one of :data:`PRIMITIVE_TYPES`, the
-complete list of the ROS 2 ``.msg`` primitives. For every valid ``.msg`` this gives rosbag2's
-dependencies, plus correct results for ``wstring``.
+The definitions (``ros2msg`` schema text exactly as rosbag2's ``LocalMessageDefinitionSource`` builds
+it, ``wstring`` included) come from :mod:`manipulator_sim.message_definitions`, the one implementation
+the Foxglove bridge uses too; this module re-exports them with :class:`McapIOError` as the error type.
 
 **QoS**: ``offered_qos_profiles`` channel metadata is a YAML sequence of maps with rosbag2's (format
 version 9) field names and string policies; :func:`qos_profiles_yaml` writes it, :func:`parse_qos_yaml`
@@ -22,13 +11,6 @@ the ``rclpy`` profile a replaying publisher offers.
 """
 from __future__ import annotations
 
-import importlib
-import json
-import os
-import re
-import sys
-from functools import lru_cache
-from pathlib import Path
 from typing import Optional
 
 from manipulator_sim import message_definitions as _md
