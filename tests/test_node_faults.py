@@ -73,9 +73,12 @@ def steps_of(client, timeout=3.0):
     return client.timing[-1].steps
 
 
-def assert_driven(client, s0, *nodes, timeout=15.0):
-    """The steps pass s0 + 100 within ``timeout`` (a loaded machine may pause the pair for a while: the
-    behaviour under test is that it runs again, not how soon); on failure the nodes' logs say why."""
+def assert_driven(client, *nodes, timeout=15.0):
+    """The plant is being stepped: its steps pass their count at the call (the first report may take up
+    to 30 s) + 100 within 1 s + ``timeout`` (a loaded machine may pause the pair for a while: the
+    behaviour under test is that it runs, not how soon); on failure the nodes' logs say why."""
+    s0 = steps_of(client, 30.0)
+    client.spin_for(1.0)
     end = time.monotonic() + timeout
     s = steps_of(client)
     while s <= s0 + 100 and time.monotonic() < end:
@@ -94,9 +97,7 @@ def test_controller_killed_under_a_running_plant(mode, tmp_path):
     try:
         plant.wait_for("plant at")
         ctrl.wait_for("controller 'pid'")
-        s0 = steps_of(client, 30.0)
-        client.spin_for(1.0)
-        assert_driven(client, s0, plant, ctrl)
+        assert_driven(client, plant, ctrl)
         ctrl.kill()
         plant.wait_for("no torque command for", timeout=10.0)
         assert plant.alive()
@@ -110,9 +111,7 @@ def test_controller_killed_under_a_running_plant(mode, tmp_path):
         ctrl2 = Node(CONTROLLER + extra, tmp_path / "controller2.log")
         try:
             ctrl2.wait_for("controller 'pid'")
-            s2 = steps_of(client, 30.0)
-            client.spin_for(1.0)
-            assert_driven(client, s2, plant, ctrl2)
+            assert_driven(client, plant, ctrl2)
         finally:
             assert ctrl2.kill(signal.SIGINT) == 0
         assert "Traceback" not in plant.text()
@@ -129,9 +128,7 @@ def test_plant_killed_under_a_running_controller(tmp_path):
     try:
         plant.wait_for("plant at")
         ctrl.wait_for("controller 'pid'")
-        s0 = steps_of(client, 30.0)
-        client.spin_for(1.0)
-        assert_driven(client, s0, plant, ctrl)
+        assert_driven(client, plant, ctrl)
         plant.kill()
         ctrl.wait_for("no joint state for", timeout=10.0)
         assert ctrl.alive()
