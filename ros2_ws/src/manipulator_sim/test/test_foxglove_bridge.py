@@ -249,6 +249,7 @@ class FoxgloveClient:
         self.status = []            # status messages (errors the server reports)
         self._next_sub = 1
         self.subs = {}              # topic -> subscription id
+        self.resubscribed = []      # channel ids asked for again after the SDK's advertise race
 
     def _handle(self, m):
         if isinstance(m, str):
@@ -266,11 +267,28 @@ class FoxgloveClient:
                             del self.channels[t]
             elif op == "status":
                 self.status.append(d)
+                self._resubscribe_if_raced(d.get("message", ""))
         elif m[0] == OP_MESSAGE_DATA:
             sid, log_time = struct.unpack_from("<IQ", m, 1)
             self.messages.setdefault(sid, []).append((log_time, bytes(m[13:]), time.monotonic()))
         elif m[0] == OP_TIME:
             self.times.append(struct.unpack_from("<Q", m, 1)[0])
+
+    def _resubscribe_if_raced(self, message: str) -> None:
+        """foxglove-sdk (0.30.3, and its main branch) sends a channel's advertise message before it
+        enters the channel in the client's table (``ConnectedClient::advertise_channels``), so a
+        subscribe sent at once can be refused with "Unknown channel ID: N" although N is advertised.
+        A client that still holds N as advertised asks again, with the same subscription id."""
+        m = re.fullmatch(r"Unknown channel ID: (\d+)", message)
+        if m is None:
+            return
+        cid = int(m.group(1))
+        for topic, c in self.channels.items():
+            if c["id"] == cid and topic in self.subs:
+                self.resubscribed.append(cid)
+                time.sleep(0.01)
+                self.ws.send(json.dumps({"op": "subscribe",
+                                         "subscriptions": [{"id": self.subs[topic], "channelId": cid}]}))
 
     def poll(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -652,6 +670,7 @@ def test_replay_of_a_headless_recording_reaches_a_client(tmp_path):
         assert c.channels[js_topic]["schemaName"] == "sensor_msgs/msg/JointState"
         c.subscribe(js_topic)
         assert c.until(lambda: len(c.received(js_topic)) >= 40, 30), (c.status, bridge.text()[-2000:])
+        print(f"channels subscribed again after the SDK's advertise race: {c.resubscribed}")
         decode = decoder_from_advertisement(c.channels[js_topic])
         log_times = []
         for log_time, payload, _ in c.received(js_topic):
