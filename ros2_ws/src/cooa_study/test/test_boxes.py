@@ -49,12 +49,25 @@ def test_nn_pipd_output_loop_corner_and_elnn_contexts():
     beta_corner = sum(t[f"w{j}"].hi * t[v].lo for j, v in zip((1, 2, 3, 4), networks.PIPD_VV_T))
     assert beta_corner == pytest.approx(-2.0)                 # the stability limit for s = 0
     assert all(t[v].hi == 0.0 and t[v].lo_kind == t[v].hi_kind == B.STRUCTURAL for v in networks.PIPD_VV_T)
-    assert all(t[v].lo == 0.0 and t[v].hi < 1.0 for v in networks.PIPD_VV_SELF)
+    # the output loop z^2 - (1 + s + beta) z + s (Jury: 0 <= s < 1, -2(1 + s) < beta < 0): stable over the box
+    assert all(t[v].lo == 0.0 and t[v].hi < 1.0 and t[v].hi_kind == B.STRUCTURAL for v in networks.PIPD_VV_SELF)
+    for s_ in np.linspace(0.0, t["vv13"].hi, 12):
+        for beta in np.linspace(-1.999, -1e-3, 12):
+            assert max(abs(np.roots([1.0, -(1.0 + s_ + beta), s_]))) < 1.0
     e = B.ELNN_PID_BOUNDS
     for p, vc in (("p", "vc"), ("pp", "vvc")):
-        radius = max(e[f"{p}{i}"].hi + sum(max(abs(e[f"{vc}{i}{j}"].lo), e[f"{vc}{i}{j}"].hi) for j in (1, 2, 3))
+        # every Gershgorin disc of vc + diag p: centre p_i + vc_ii, radius sum_j!=i |vc_ij|
+        radius = max(max(abs(e[f"{p}{i}"].lo), abs(e[f"{p}{i}"].hi))
+                     + sum(max(abs(e[f"{vc}{i}{j}"].lo), abs(e[f"{vc}{i}{j}"].hi)) for j in (1, 2, 3))
                      for i in (1, 2, 3))
-        assert radius == pytest.approx(0.99) and radius < 1.0
+        assert radius == pytest.approx(0.98) and radius < 1.0
+        assert all(e[f"{p}{i}"].lo_kind == e[f"{p}{i}"].hi_kind == B.STRUCTURAL for i in (1, 2, 3))
+        # a corner of the box: the spectral radius of the context matrix stays below 1
+        rng = np.random.default_rng(3)
+        for _ in range(200):
+            m = np.array([[rng.choice([e[f"{vc}{i}{j}"].lo, e[f"{vc}{i}{j}"].hi]) for j in (1, 2, 3)] for i in (1, 2, 3)])
+            m += np.diag([rng.choice([e[f"{p}{i}"].lo, e[f"{p}{i}"].hi]) for i in (1, 2, 3)])
+            assert max(abs(np.linalg.eigvals(m))) < 1.0
 
 
 def _run(step, spec, prm, errors):

@@ -144,13 +144,13 @@ PID_BOUNDS = {
 }
 
 NN_PIPD_BOUNDS = {
-    "kp1": _b(0.0, 100.0, S, A), "ki": _b(0.0, 200.0, S, A), "kp2": _b(0.0, 100.0, S, A),
+    "kp1": _b(0.0, 200.0, S, A), "ki": _b(0.0, 200.0, S, A), "kp2": _b(0.0, 200.0, S, A),
     "kd": _b(0.0, 10.0, S, A),
     **{n: _b(0.0, 1.0, S, S) for n in networks.PIPD_V_FF},          # 1: normalization (the K in front)
     **{n: _b(0.0, 0.5, A, A) for n in networks.PIPD_V_SELF},
-    **{n: _b(-0.03, 0.03, A, A) for n in networks.PIPD_V_FROM2},
+    **{n: _b(-0.06, 0.06, A, A) for n in networks.PIPD_V_FROM2},
     **{n: _b(0.0, 10.0, S, A) for n in networks.PIPD_VV_FF},
-    **{n: _b(0.0, 0.9, S, A) for n in networks.PIPD_VV_SELF},
+    **{n: _b(0.0, 0.99, S, S) for n in networks.PIPD_VV_SELF},      # s < 1: the output loop's Jury limit
     **{n: _b(-0.05, 0.0, S, S) for n in networks.PIPD_VV_T},        # beta = sum w vv_j4 in [-2, 0]
     **{n: _b(0.0, 10.0, S, A) for n in ("w1", "w2", "w3", "w4")},
 }
@@ -166,11 +166,11 @@ NN_PID_BOUNDS = {
 ELNN_PID_BOUNDS = {
     "kp": _b(1e-2, 1e5, S, A, "log"), "ki": _b(1e-2, 1e7, S, A, "log"), "kd": _b(1e-4, 1e3, S, A, "log"),
     **{n: _b(0.0, 1.0, S, S) for n in networks.names("v", 3, 3)},   # normalization of the K's columns
-    **{n: _b(-0.03, 0.03, A, A) for n in networks.names("vc", 3, 3)},
-    **{n: _b(0.0, 0.9, A, S) for n in ("p1", "p2", "p3")},
+    **{n: _b(-0.06, 0.06, A, A) for n in networks.names("vc", 3, 3)},
+    **{n: _b(-0.8, 0.8, S, S) for n in ("p1", "p2", "p3")},        # Gershgorin: 0.8 + 3 * 0.06 < 1
     **{n: _b(0.0, 30.0, S, A) for n in networks.names("vv", 3, 3)},
-    **{n: _b(-0.03, 0.03, A, A) for n in networks.names("vvc", 3, 3)},
-    **{n: _b(0.0, 0.9, A, S) for n in ("pp1", "pp2", "pp3")},
+    **{n: _b(-0.06, 0.06, A, A) for n in networks.names("vvc", 3, 3)},
+    **{n: _b(-0.8, 0.8, S, S) for n in ("pp1", "pp2", "pp3")},
     **{n: _b(0.0, 30.0, S, A) for n in ("w1", "w2", "w3")},
 }
 
