@@ -47,7 +47,7 @@ log [1, 1e4] -- the N/(s+N) filter admits more than 2/h -- n log [10, 1e4] rad/s
 exp(-n h) = 4.5e-5 and the filter is gone). The network terms are bounded offsets |O3_i| <= sum_j |w_ij|:
 w in [-0.01, 0.01], v and vv in [-1, 1] (they only set how fast N1, N2 saturate H). Signs are free.
 
-NN-PIPD: the input gains kp1, kp2 [0, 100], ki [0, 200], kd [0, 10] (0 = path off: a sign end); each K
+NN-PIPD: the input gains kp1, kp2 [0, 200], ki [0, 200], kd [0, 10] (0 = path off: a sign end); each K
 enters only through the products K v of its two layer-1 weights (kp1 through v11 and v21, ki through
 v12 and v22, kp2 through v33 and v43, kd through v34 and v44), so v in [0, 1] is a normalization: any
 (K, v) with products up to K_hi has an equivalent point with max v <= 1, and the upper end 1 of v
@@ -56,10 +56,10 @@ excludes no controller (structural); the limit that matters is K's upper end. Th
 with beta = sum_j w_j vv_j4, T(k) = (1 + beta) T(k-1) + (feed-forward), beta = -1 is a positional PID and
 -2(1 + s) < beta < 0 a stable output loop (z^2 - (1 + s + beta) z + s, s = the layer-2 self-recurrence
 vv_j3 >= 0). Hence vv_j4 in [-0.05, 0] with w in [0, 10]: beta in [-2, 0], both ends structural (0: an
-unstable integrator beyond; -0.05: the box's worst corner at beta = -2); vv_j3 in [0, 0.9] (lower end 0
-structural: with beta down to -2 a negative s can be unstable). Layer-1 self-recurrence v13..v24 [0, 0.5]
-and the layer-2 -> layer-1 feedback v31..v42 [-0.03, 0.03] (loop gain |vv v| <= 0.3) stay as the first
-round chose them (arbitrary). Feed-forward weights vv and w: [0, 10], 0 structural (H is odd: fixing the
+unstable integrator beyond; -0.05: the box's worst corner at beta = -2); vv_j3 in [0, 0.99], both ends
+structural (0: with beta down to -2 a negative s can be unstable; 0.99: the Jury limit s < 1). Layer-1
+self-recurrence v13..v24 [0, 0.5] (wider ranges put most of the box out of reach: the recurrence sits
+outside H) and the layer-2 -> layer-1 feedback v31..v42 [-0.06, 0.06] are arbitrary. Feed-forward weights vv and w: [0, 10], 0 structural (H is odd: fixing the
 signs removes duplicate optima and keeps every linearized path gain positive).
 
 ELNN-PID: kp log [1e-2, 1e5], ki log [1e-2, 1e7], kd log [1e-4, 1e3]; each enters only through the
@@ -67,8 +67,9 @@ products with one column of v (kp through v11, v21, v31, ...), so v in [0, 1] is
 (both ends structural) and so is the lower end of each K (a smaller product is reached with v < 1). The
 gain after H (slope 1/2, saturating at +/-1) is vv in [0, 30] times w in [0, 30], 0 structural (signs),
 the upper ends arbitrary. The context loops C1(k) = H(N1(k-1)) + (vc + diag p) C1(k-1) and
-C2(k) = vv O1(k-1) + (vvc + diag pp) C2(k-1) are stable over the whole box: p, pp <= 0.9 (structural)
-and |vc|, |vvc| <= 0.03 put every Gershgorin disc within radius 0.99.
+C2(k) = vv O1(k-1) + (vvc + diag pp) C2(k-1) are stable over the whole box: |p|, |pp| <= 0.8 (both ends
+structural) and |vc|, |vvc| <= 0.06 (arbitrary: how the budget is split) put every Gershgorin disc
+within radius 0.98.
 """
 from __future__ import annotations
 
