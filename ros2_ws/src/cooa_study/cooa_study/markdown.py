@@ -392,6 +392,11 @@ def write_report(results: StudyResults, out_dir, ref: PaperReference | None = No
               + (f" over {meta['invocations']} invocation(s)" if meta.get("invocations") else "")
               + (f"; machine: {meta['machine']}" if meta.get("machine") else "") + ". Phases: "
               + ", ".join(f"{k} {tb.fmt_duration(v)}" for k, v in w.items() if k != "total") + ".", ""]
+        run_wall = sum(float(r.wall_s or 0.0) for r in results.runs)
+        if run_wall > 1.05 * float(w.get("tune") or 0.0) + 60.0:
+            L += [f"The tuning runs' own wall times (the table above) add up to **{tb.fmt_duration(run_wall)}**, "
+                  f"more than the tune phase: runs that a study with the same configuration and the same "
+                  f"search box had finished before were reused (`reproduce` resumes), not run again.", ""]
     L += ["", f"_Report written in {time.monotonic() - t0:.1f} s._", ""]
     path = out_dir / "report.md"
     path.write_text("\n".join(L))

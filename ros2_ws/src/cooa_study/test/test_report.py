@@ -3,6 +3,7 @@ Holm's correction, what holds / is contradicted / is undecided, bound hits, the 
 input. The study is synthetic with hand-chosen numbers (conftest.py), so every cell is known in advance."""
 import json
 import math
+import re
 import sys
 
 import numpy as np
@@ -174,7 +175,23 @@ def test_bound_hits_comparison_widen_and_wall_time(built):
     w = table(parse_tables(md), "Widen check")
     assert w[0]["verdict"] == "synthetic verdict" and "joint1.p" in w[0]["widened ends"]
     assert "**2 h 03 min 04 s** over 2 invocation(s)" in md
+    assert "were reused" not in md                      # the runs' own times fit in the tune phase
     assert "![COOA convergence](figures/convergence.png)" in md
+
+
+def test_wall_time_says_when_runs_were_reused(tmp_path, study_kit):
+    """Runs finished by an earlier study are reused; their own wall times then exceed the tune phase."""
+    res = study_kit.synthetic_results(["nn_pipd", "pid"], with_extras=False)
+    res["study"]["wall_s"] = {"total": 500.0, "tune": 400.0}
+    total = sum(r["wall_s"] for r in res["runs"])
+    assert total > 1.05 * 400.0 + 60.0
+    f = tmp_path / "results.json"
+    f.write_text(json.dumps(res, allow_nan=False))
+    md = write_report(load_results(f), tmp_path / "out", episodes="none").read_text()
+    m = re.search(r"The tuning runs' own wall times \(the table above\) add up to \*\*(.+?)\*\*", md)
+    assert m is not None and "were reused" in md
+    minutes, seconds = divmod(round(total), 60)
+    assert m.group(1) == f"{minutes} min {seconds:02d} s"
 
 
 def test_figures_of_the_median_runs(tmp_path, study_kit):
