@@ -65,8 +65,11 @@ signs removes duplicate optima and keeps every linearized path gain positive).
 ELNN-PID: kp log [1e-2, 1e5], ki log [1e-2, 1e7], kd log [1e-4, 1e3]; each enters only through the
 products with one column of v (kp through v11, v21, v31, ...), so v in [0, 1] is again a normalization
 (both ends structural) and so is the lower end of each K (a smaller product is reached with v < 1). The
-gain after H (slope 1/2, saturating at +/-1) is vv in [0, 30] times w in [0, 30], 0 structural (signs),
-the upper ends arbitrary. The context loops C1(k) = H(N1(k-1)) + (vc + diag p) C1(k-1) and
+gain after H (slope 1/2, saturating at +/-1) is vv in [0, 30] (0 structural: signs) times w, and it
+also caps the output: |V_i| <= w_i sum_j vv_ij. The study's runs pressed both against 30 (joint 3 most),
+and five seeds with those ends doubled beat the PID baseline where the study's box lost to it, so w,
+the output's scale, is searched on a log scale over six decades, log [1e-3, 1e3] (both ends arbitrary;
+1e-3 is a path all but off). The context loops C1(k) = H(N1(k-1)) + (vc + diag p) C1(k-1) and
 C2(k) = vv O1(k-1) + (vvc + diag pp) C2(k-1) are stable over the whole box: |p|, |pp| <= 0.8 (both ends
 structural) and |vc|, |vvc| <= 0.06 (arbitrary: how the budget is split) put every Gershgorin disc
 within radius 0.98.
@@ -172,7 +175,7 @@ ELNN_PID_BOUNDS = {
     **{n: _b(0.0, 30.0, S, A) for n in networks.names("vv", 3, 3)},
     **{n: _b(-0.06, 0.06, A, A) for n in networks.names("vvc", 3, 3)},
     **{n: _b(-0.8, 0.8, S, S) for n in ("pp1", "pp2", "pp3")},
-    **{n: _b(0.0, 30.0, S, A) for n in ("w1", "w2", "w3")},
+    **{n: _b(1e-3, 1e3, A, A, "log") for n in ("w1", "w2", "w3")},  # the output scale: decades
 }
 
 DEFAULT_BOUNDS = {"pid": PID_BOUNDS, "nn_pipd": NN_PIPD_BOUNDS, "nn_pid": NN_PID_BOUNDS,
