@@ -52,6 +52,64 @@ def _p_of(pw, a, b) -> str:
 # The plain-language summary
 # ----------------------------------------------------------------------------------------------
 
+def widen_seeds(results: StudyResults, ref: PaperReference, alpha: float = st.ALPHA):
+    """The follow-up ``widen_seeds.json`` beside ``results.json`` (all five seeds in the widen check's boxes,
+    training cost only), when it is there: ``(table, sentences)`` or ``(None, [])``. Per controller: the
+    study's and the widened seeds' training cost, the exact test between them, and whether the orderings
+    against the study's other controllers (same test, significance at ``alpha``) stay as they are."""
+    import json
+
+    path = Path(results.path).parent / "widen_seeds.json" if getattr(results, "path", None) else None
+    if path is None or not path.is_file():
+        return None, []
+    try:
+        data = json.loads(path.read_text())
+        boxes = data["final_boxes"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None, [f"`{path.name}` is there but unreadable; its follow-up is left out."]
+    study = {c: [r.best_cost for r in results.of(c)] for c in results.controllers()}
+
+    def ordering(x, y):
+        t = st.mann_whitney(x, y)
+        return (t.pvalue < alpha) and (1 if np.median(x) < np.median(y) else -1), t.pvalue
+
+    rows, sentences = [], []
+    for c, v in boxes.items():
+        if not isinstance(v, dict) or c not in study or "widened_best_cost" not in v:
+            continue
+        wid, mine = [float(x) for x in v["widened_best_cost"]], study[c]
+        p = st.mann_whitney(mine, wid).pvalue
+        changed = []
+        for o in study:
+            if o == c:
+                continue
+            (before, p_before), (after, p_after) = ordering(mine, study[o]), ordering(wid, study[o])
+            if before != after:
+                state = {False: "not significant", 1: f"{ref.name(c)} better", -1: f"{ref.name(o)} better"}
+                changed.append(f"{ref.name(o)}: {state[before]} (p = {p_before:.3f}) -> {state[after]} "
+                               f"(p = {p_after:.3f})")
+        hits = max(v.get("widened_bound_hit_share_arbitrary") or [float("nan")])
+        cost_txt = (f"the training cost changes significantly (median {np.median(mine):.4g} -> {np.median(wid):.4g}, "
+                    f"p = {p:.3f})" if p < alpha else
+                    f"the training cost does not change significantly (median {np.median(mine):.4g} -> "
+                    f"{np.median(wid):.4g}, p = {p:.3f})")
+        rank_txt = ("the training orderings against every other controller stay as they are (exact test, "
+                    f"unadjusted, at {alpha:g})" if not changed else
+                    f"the training ordering (exact test, unadjusted, at {alpha:g}) changes against "
+                    + "; ".join(changed))
+        verdict = f"{cost_txt}; {rank_txt}; at most {hits:.1%} at an arbitrary end of the widened box"
+        sentences.append(f"Five seeds in the widened box, {ref.name(c)}: {verdict}.")
+        rows.append([tb.label(c, ref), f"{len(v.get('bounds') or {})}",
+                     f"{np.median(mine):.4e} [{min(mine):.4e}, {max(mine):.4e}]",
+                     f"{np.median(wid):.4e} [{min(wid):.4e}, {max(wid):.4e}]", f"{p:.4f}", f"{hits:.1%}", verdict])
+    if not rows:
+        return None, []
+    table = tb.Table(["Controller", "ends widened", "training cost J, study seeds: median [min, max]",
+                      "J, widened box, five seeds", "p exact (two-sided)", "max share at an arbitrary end (widened)",
+                      "verdict"], rows)
+    return table, sentences
+
+
 def findings(results: StudyResults, ref: PaperReference, alpha: float = st.ALPHA) -> dict:
     """``{"scale": [...], "holds": [...], "contradicted": [...], "undecided": [...], "baseline": [...],
     "boxes": [...], "optimizers": [...], "absolute": [...]}`` -- sentences for the summary."""
@@ -129,6 +187,7 @@ def findings(results: StudyResults, ref: PaperReference, alpha: float = st.ALPHA
     for c, w in (wc.get("controllers") or {}).items():
         if w.get("verdict"):
             out["boxes"].append(f"Widen check, {ref.name(c)}: {w['verdict']}")
+    out["boxes"] += widen_seeds(results, ref, alpha)[1]
     cmp_ = results.comparison
     if cmp_ and cmp_.get("methods"):
         out["optimizers"] += comparison_sentences(cmp_, alpha)
@@ -346,6 +405,14 @@ def write_report(results: StudyResults, out_dir, ref: PaperReference | None = No
                                rows)) + [""]
     elif any(not math.isnan(w) and w > TARGET_SHARE for w in bh.info["worst"].values()):
         L += ["No widen check in these results (run `ros2 run cooa_study reproduce --widen-check`).", ""]
+    ws_table, _ = widen_seeds(results, ref)
+    if ws_table is not None:
+        L += ["### Widen check, five seeds", "",
+              "One widened run is one more sample of a controller whose seeds spread; `widen_seeds.json` (beside "
+              "the results; made by hand, the commands are in the file) tunes all five seeds in the widen check's "
+              "box (training cost only) and tests them against the study's seeds (two-sided exact Mann-Whitney U) "
+              "and against the study's other controllers.", ""]
+        L += md_table(ws_table) + [""]
     # --- convergence
     L += ["## Convergence", ""]
     hist = {c: [r.history for r in results.of(c) if r.history is not None] for c in results.controllers()}

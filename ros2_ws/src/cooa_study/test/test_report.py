@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from cooa_study import report as rp
+from cooa_study import statistics as st
 from cooa_study.markdown import findings, write_report
 from cooa_study.paper import load_paper_reference
 from cooa_study.results import StudyInputError, load_results
@@ -294,3 +295,45 @@ def test_recordings_are_read_through_load_episodes(tmp_path, monkeypatch, study_
                         types.SimpleNamespace(load_episodes=lambda p: (_ for _ in ()).throw(OSError("bad magic"))))
     assert rp.main([str(f), "-o", str(tmp_path / "o2"), "--episodes", "recording"]) == 0
     assert "re-simulated by the batch engine" in (tmp_path / "o2" / "report.md").read_text()
+
+
+def _report_with_widen_seeds(tmp_path, study_kit, widen_seeds):
+    res = study_kit.synthetic_results(["nn_pipd", "pid"], with_extras=False)
+    f = tmp_path / "results.json"
+    f.write_text(json.dumps(res, allow_nan=False))
+    if widen_seeds is not None:
+        (tmp_path / "widen_seeds.json").write_text(widen_seeds if isinstance(widen_seeds, str) else json.dumps(widen_seeds))
+    return res, write_report(load_results(f), tmp_path / "out", episodes="none").read_text()
+
+
+def test_widen_seeds_beside_the_results_enter_the_report(tmp_path, study_kit):
+    """Five seeds in a widened box: their cost against the study's seeds and the orderings against the others."""
+    (tmp_path / "a").mkdir()
+    res, md_without = _report_with_widen_seeds(tmp_path / "a", study_kit, None)
+    assert "### Widen check, five seeds" not in md_without and "Five seeds in the widened box" not in md_without
+    costs = {c: [r["best_cost"] for r in res["runs"] if r["controller"] == c] for c in ("nn_pipd", "pid")}
+    low = min(min(v) for v in costs.values()) / 10.0
+    widened = [low * k for k in (1.0, 1.1, 1.2, 1.3, 1.4)]          # below every study seed of every controller
+    doc = {"final_boxes": {"nn_pipd": {"bounds": {"kd": [0.0, 20.0]}, "widened_best_cost": widened,
+                                       "widened_bound_hit_share_arbitrary": [0.0, 0.01, 0.0, 0.02, 0.0]}}}
+    (tmp_path / "b").mkdir()
+    _, md = _report_with_widen_seeds(tmp_path / "b", study_kit, doc)
+    assert "### Widen check, five seeds" in md
+    line = next(s for s in md.splitlines() if s.startswith("- Five seeds in the widened box, NN-PIPD"))
+    assert "the training cost changes significantly" in line and "p = 0.008" in line
+    before = st.mann_whitney(costs["nn_pipd"], costs["pid"])
+    if before.pvalue < 0.05 and np.median(costs["nn_pipd"]) < np.median(costs["pid"]):
+        assert "stay as they are" in line
+    else:
+        assert f"p = {before.pvalue:.3f}) -> NN-PIPD better (p = 0.008)" in line
+    assert "at most 2.0% at an arbitrary end" in line
+    # the same costs as the study: nothing changes
+    doc["final_boxes"]["nn_pipd"]["widened_best_cost"] = costs["nn_pipd"]
+    (tmp_path / "c").mkdir()
+    _, md = _report_with_widen_seeds(tmp_path / "c", study_kit, doc)
+    line = next(s for s in md.splitlines() if s.startswith("- Five seeds in the widened box, NN-PIPD"))
+    assert "does not change significantly" in line and "p = 1.000" in line and "stay as they are" in line
+    # a damaged file is named and left out; no file, no section
+    (tmp_path / "d").mkdir()
+    _, md = _report_with_widen_seeds(tmp_path / "d", study_kit, "{not json")
+    assert "`widen_seeds.json` is there but unreadable" in md and "### Widen check, five seeds" not in md

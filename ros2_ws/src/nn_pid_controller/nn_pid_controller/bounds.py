@@ -67,7 +67,7 @@ products with one column of v (kp through v11, v21, v31, ...), so v in [0, 1] is
 (both ends structural) and so is the lower end of each K (a smaller product is reached with v < 1). The
 gain after H (slope 1/2, saturating at +/-1) is vv in [0, 30] (0 structural: signs) times w, and it
 also caps the output: |V_i| <= w_i sum_j vv_ij. The study's runs pressed both against 30 (joint 3 most),
-and five seeds with those ends doubled beat the PID baseline where the study's box lost to it, so w,
+and runs with those ends doubled came level with or below the PID baseline, which had beaten the box, so w,
 the output's scale, is searched on a log scale over six decades, log [1e-3, 1e3] (both ends arbitrary;
 1e-3 is a path all but off). The context loops C1(k) = H(N1(k-1)) + (vc + diag p) C1(k-1) and
 C2(k) = vv O1(k-1) + (vvc + diag pp) C2(k-1) are stable over the whole box: |p|, |pp| <= 0.8 (both ends
