@@ -59,16 +59,17 @@ vv_j3 >= 0). Hence vv_j4 in [-0.05, 0] with w in [0, 10]: beta in [-2, 0], both 
 unstable integrator beyond; -0.05: the box's worst corner at beta = -2); vv_j3 in [0, 0.99], both ends
 structural (0: with beta down to -2 a negative s can be unstable; 0.99: the Jury limit s < 1). Layer-1
 self-recurrence v13..v24 [0, 0.5] (wider ranges put most of the box out of reach: the recurrence sits
-outside H) and the layer-2 -> layer-1 feedback v31..v42 [-0.06, 0.06] are arbitrary. Feed-forward weights vv and w: [0, 10], 0 structural (H is odd: fixing the
-signs removes duplicate optima and keeps every linearized path gain positive).
+outside H) and the layer-2 -> layer-1 feedback v31..v42 [-0.06, 0.06] are arbitrary. Feed-forward
+weights vv and w: [0, 10], 0 structural (H is odd: fixing the signs removes duplicate optima and keeps
+every linearized path gain positive).
 
 ELNN-PID: kp log [1e-2, 1e5], ki log [1e-2, 1e7], kd log [1e-4, 1e3]; each enters only through the
 products with one column of v (kp through v11, v21, v31, ...), so v in [0, 1] is again a normalization
 (both ends structural) and so is the lower end of each K (a smaller product is reached with v < 1). The
 gain after H (slope 1/2, saturating at +/-1) is vv in [0, 30] (0 structural: signs) times w, and it
 also caps the output: |V_i| <= w_i sum_j vv_ij. The study's runs pressed both against 30 (joint 3 most),
-and runs with those ends doubled came level with or below the PID baseline, which had beaten the box, so w,
-the output's scale, is searched on a log scale over six decades, log [1e-3, 1e3] (both ends arbitrary;
+and runs with those ends doubled came level with or below the PID baseline, which had beaten the box,
+so w, the output's scale, is searched on a log scale over six decades, log [1e-3, 1e3] (both ends arbitrary;
 1e-3 is a path all but off). The context loops C1(k) = H(N1(k-1)) + (vc + diag p) C1(k-1) and
 C2(k) = vv O1(k-1) + (vvc + diag pp) C2(k-1) are stable over the whole box: |p|, |pp| <= 0.8 (both ends
 structural) and |vc|, |vvc| <= 0.06 (arbitrary: how the budget is split) put every Gershgorin disc
