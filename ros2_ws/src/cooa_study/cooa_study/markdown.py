@@ -6,6 +6,7 @@ boxes, convergence, the optimizer comparison, figures, assumptions and inputs.
 """
 from __future__ import annotations
 
+import json
 import math
 import sys
 import time
@@ -57,9 +58,7 @@ def widen_seeds(results: StudyResults, ref: PaperReference, alpha: float = st.AL
     training cost only), when it is there: ``(table, sentences)`` or ``(None, [])``. Per controller: the
     study's and the widened seeds' training cost, the exact test between them, and whether the orderings
     against the study's other controllers (same test, significance at ``alpha``) stay as they are."""
-    import json
-
-    path = Path(results.path).parent / "widen_seeds.json" if getattr(results, "path", None) else None
+    path = Path(results.path).parent / "widen_seeds.json" if results.path else None
     if path is None or not path.is_file():
         return None, []
     try:

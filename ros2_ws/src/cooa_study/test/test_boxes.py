@@ -56,13 +56,14 @@ def test_nn_pipd_output_loop_corner_and_elnn_contexts():
             assert max(abs(np.roots([1.0, -(1.0 + s_ + beta), s_]))) < 1.0
     e = B.ELNN_PID_BOUNDS
     for p, vc in (("p", "vc"), ("pp", "vvc")):
-        # every Gershgorin disc of vc + diag p: centre p_i + vc_ii, radius sum_j!=i |vc_ij|
+        # every Gershgorin disc of vc + diag p (centre p_i + vc_ii, radius sum_j!=i |vc_ij|) lies within
+        # |centre| + radius <= max |p_i| + sum_j |vc_ij|
         radius = max(max(abs(e[f"{p}{i}"].lo), abs(e[f"{p}{i}"].hi))
                      + sum(max(abs(e[f"{vc}{i}{j}"].lo), abs(e[f"{vc}{i}{j}"].hi)) for j in (1, 2, 3))
                      for i in (1, 2, 3))
         assert radius == pytest.approx(0.98) and radius < 1.0
         assert all(e[f"{p}{i}"].lo_kind == e[f"{p}{i}"].hi_kind == B.STRUCTURAL for i in (1, 2, 3))
-        # a corner of the box: the spectral radius of the context matrix stays below 1
+        # at 200 random corners of the box the spectral radius of the context matrix stays below 1
         rng = np.random.default_rng(3)
         for _ in range(200):
             m = np.array([[rng.choice([e[f"{vc}{i}{j}"].lo, e[f"{vc}{i}{j}"].hi]) for j in (1, 2, 3)] for i in (1, 2, 3)])

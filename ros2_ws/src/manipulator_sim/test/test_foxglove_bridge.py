@@ -287,8 +287,7 @@ class FoxgloveClient:
             if c["id"] == cid and topic in self.subs:
                 self.resubscribed.append(cid)
                 time.sleep(0.01)
-                self.ws.send(json.dumps({"op": "subscribe",
-                                         "subscriptions": [{"id": self.subs[topic], "channelId": cid}]}))
+                self._send_subscribe(self.subs[topic], cid)
 
     def poll(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -313,10 +312,13 @@ class FoxgloveClient:
                 pass
         return True
 
+    def _send_subscribe(self, sid: int, cid: int) -> None:
+        self.ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": sid, "channelId": cid}]}))
+
     def subscribe(self, topic: str) -> int:
         sid = self._next_sub
         self._next_sub += 1
-        self.ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": sid, "channelId": self.channels[topic]["id"]}]}))
+        self._send_subscribe(sid, self.channels[topic]["id"])
         self.subs[topic] = sid
         self.messages.setdefault(sid, [])
         return sid
