@@ -135,15 +135,13 @@ def test_compose_runs_declared_executables():
 
 
 def test_compose_entry_point_modules_exist():
+    from manipulator_common.entry import EXECUTABLES
+
     pkgs = packages()
-    missing = []
     for name, argv in ros2_run_commands():
-        target = console_scripts(pkgs[argv[2]])[argv[3]]
-        module = target.split(":")[0]
-        if not (pkgs[argv[2]] / (module.replace(".", "/") + ".py")).is_file():
-            missing.append(f"{name}: {module}")
-    if missing:
-        pytest.skip("entry-point module(s) not written yet: " + ", ".join(missing))
+        assert console_scripts(pkgs[argv[2]])[argv[3]] == f"manipulator_common.entry:{argv[3]}"
+        module = EXECUTABLES[argv[3]]
+        assert (pkgs[argv[2]] / (module.replace(".", "/") + ".py")).is_file(), f"{name}: {module}"
 
 
 def test_plant_command_parameters_are_known():

@@ -122,7 +122,7 @@ def test_domain_ids_stay_in_the_safe_range(monkeypatch):
     import subprocess
 
     monkeypatch.delenv("ROS_DOMAIN_ID", raising=False)
-    from manipulator_sim.dds import RANGES, SAFE_DOMAIN_IDS, domain_id
+    from manipulator_common.dds import RANGES, SAFE_DOMAIN_IDS, domain_id
 
     for purpose, (lo, hi) in RANGES.items():
         assert lo in SAFE_DOMAIN_IDS and hi in SAFE_DOMAIN_IDS

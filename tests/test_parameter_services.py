@@ -124,7 +124,7 @@ def test_controller_parameters_gains_at_the_next_step(tmp_path):
     from rclpy.signals import SignalHandlerOptions
     from sensor_msgs.msg import JointState
 
-    from nn_pid_controller.controller_node import CONTROLLER_PARAMETERS, ControllerCore
+    from nn_pid_controller.core import CONTROLLER_PARAMETERS, ControllerCore
     from nn_pid_controller.gains import default_gains_path, gains_parameter_names, get_spec
 
     proc, log = start(["ros2", "run", "nn_pid_controller", "controller", "--ros-args", "-p", "controller:=pid",

@@ -32,8 +32,8 @@ def run(cmd, **kw):
 
 def main():
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    # a domain of its own (manipulator_sim.dds: 80-89) so the demo does not talk to other ROS processes
-    from manipulator_sim.dds import domain_id
+    # a domain of its own (manipulator_common.dds: 80-89) so the demo does not talk to other ROS processes
+    from manipulator_common.dds import domain_id
 
     os.environ["ROS_DOMAIN_ID"] = str(domain_id("demo"))
     t0 = time.monotonic()

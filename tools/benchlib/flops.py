@@ -93,8 +93,7 @@ def count(controller: str) -> dict:
     from cooa_tuner.objective import objective_terms
     from manipulator_sim import vecmath
     from manipulator_sim.dynamics import plant, velocity_bound
-    from nn_pid_controller import networks
-    from nn_pid_controller.controllers import pid_lane
+    from nn_pid_controller.controllers import get_spec
     from nn_pid_controller.feedback import computed_torque
     from nn_pid_controller.gains import default_gains_path, load_gains
 
@@ -103,8 +102,7 @@ def count(controller: str) -> dict:
         return Num(2.0 ** round(_v(m) - vecmath._RND))
 
     vecmath._pow2 = pow2
-    steps = {"pid": pid_lane, "nn_pipd": networks.nn_pipd_lane, "nn_pid": networks.nn_pid_lane,
-             "elnn_pid": networks.elnn_pid_lane}
+    lane = get_spec(controller).lane
     eng = EpisodeEngine(controller, ["disturbance"])
     packed = eng.spec.pack(load_gains(default_gains_path(controller)).vector)
     p = np.empty((3, packed.shape[1], 1), dtype=object)
@@ -120,7 +118,7 @@ def count(controller: str) -> dict:
     t, h, limit = 2.5, eng.h, float(eng.torque_limit[0])
     COUNT.clear()
     e = [float(q_ref[j]) - x[j] for j in range(3)]
-    v = [steps[controller](p[j], s[j], 0, e[j], h) for j in range(3)]
+    v = [lane(p[j], s[j], 0, e[j], h) for j in range(3)]
     tau = computed_torque(*x, *(float(qdd_ref[j]) + v[j] for j in range(3)), arm, limit)
     for j in range(3):
         objective_terms(1.0, t, h, e[j], tau[j], Num(0.0), Num(0.0), Num(0.0), Num(1.0), 1.0)
@@ -133,9 +131,11 @@ def count(controller: str) -> dict:
 
 
 def main():
+    from nn_pid_controller.controllers import in_order
+
     if os.environ.get("NUMBA_DISABLE_JIT") != "1":
         raise SystemExit("run with NUMBA_DISABLE_JIT=1 (it runs the njit sources on a counting number type)")
-    names = sys.argv[1:] or ["nn_pipd", "nn_pid", "elnn_pid", "pid"]
+    names = sys.argv[1:] or [spec.name for spec in in_order()]
     print(json.dumps({c: count(c) for c in names}))
 
 

@@ -19,11 +19,10 @@ import numpy as np
 
 from cooa_tuner.objective import objective_terms
 from manipulator_sim.dynamics import disturbance_torque, plant, velocity_bound
-from nn_pid_controller import networks
-from nn_pid_controller.controllers import pid_lane
+from nn_pid_controller.controllers import CONTROLLERS
 from nn_pid_controller.feedback import computed_torque
 
-STEPS = {0: pid_lane, 1: networks.nn_pipd_lane, 2: networks.nn_pid_lane, 3: networks.elnn_pid_lane}
+STEPS = {spec.cid: spec.lane for spec in CONTROLLERS.values()}
 
 
 def run_batch_numpy(engine, X, n_steps=None):

@@ -7,6 +7,7 @@
   <maintainer email="dev@example.com">manipulator developers</maintainer>
   <license>Apache-2.0</license>
   <!-- the steps reproduce runs: ros2 run cooa_tuner tune / evaluate -->
+  <exec_depend>manipulator_common</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>cooa_tuner</exec_depend>
   <exec_depend>manipulator_sim</exec_depend>

@@ -22,9 +22,9 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "report = cooa_study.report:main",
-            "reproduce = cooa_study.reproduce:main",
-            "compare_optimizers = cooa_study.compare_optimizers:main",
+            "report = manipulator_common.entry:report",
+            "reproduce = manipulator_common.entry:reproduce",
+            "compare_optimizers = manipulator_common.entry:compare_optimizers",
         ],
     },
 )

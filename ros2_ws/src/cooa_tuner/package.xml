@@ -6,6 +6,7 @@
   <description>Coot optimization algorithm, the objective, the batch episode engine, the episode server, tune and evaluate.</description>
   <maintainer email="dev@example.com">manipulator developers</maintainer>
   <license>Apache-2.0</license>
+  <exec_depend>manipulator_common</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -23,9 +23,9 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "tune = cooa_tuner.tune:main",
-            "episode_server = cooa_tuner.episode_server:main",
-            "evaluate = cooa_tuner.evaluate:main",
+            "tune = manipulator_common.entry:tune",
+            "episode_server = manipulator_common.entry:episode_server",
+            "evaluate = manipulator_common.entry:evaluate",
         ],
     },
 )

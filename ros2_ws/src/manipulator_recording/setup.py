@@ -20,8 +20,8 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "record = manipulator_recording.record:main",
-            "replay = manipulator_recording.replay:main",
+            "record = manipulator_common.entry:record",
+            "replay = manipulator_common.entry:replay",
         ],
     },
 )

@@ -6,6 +6,7 @@
   <description>Three-link planar arm model (point masses, RK4) and the 1 kHz plant node.</description>
   <maintainer email="dev@example.com">manipulator developers</maintainer>
   <license>Apache-2.0</license>
+  <exec_depend>manipulator_common</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>

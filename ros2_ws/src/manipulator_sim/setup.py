@@ -24,9 +24,9 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "plant = manipulator_sim.plant_node:main",
-            "foxglove_bridge = manipulator_sim.foxglove_bridge:main",
-            "generate_urdf = manipulator_sim.urdf:main",
+            "plant = manipulator_common.entry:plant",
+            "foxglove_bridge = manipulator_common.entry:foxglove_bridge",
+            "generate_urdf = manipulator_common.entry:generate_urdf",
         ],
     },
 )

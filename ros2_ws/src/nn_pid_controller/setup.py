@@ -22,7 +22,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "controller = nn_pid_controller.controller_node:main",
+            "controller = manipulator_common.entry:controller",
         ],
     },
 )

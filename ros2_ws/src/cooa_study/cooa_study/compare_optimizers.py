@@ -58,6 +58,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from manipulator_common.runtime import STOP
+
 CMA_SIGMA0 = 0.3
 CMA_INF = 1e10
 
@@ -126,6 +128,7 @@ class Counted:
         self.fun, self.rows = fun, 0
 
     def __call__(self, X):
+        STOP.check()  # a stopping point between evaluations
         X = np.ascontiguousarray(X, dtype=float)
         self.rows += X.shape[0]
         c = np.array(self.fun(X), dtype=float).reshape(X.shape[0])
@@ -415,26 +418,14 @@ def build_parser():
 
 def main(argv=None) -> int:
     """SIGINT / SIGTERM end it with status 0 (finished runs stay in --cache-dir)."""
-    import signal
+    from manipulator_common.runtime import run_main
 
     if argv is None:
         from .report import strip_ros_args
 
         argv = strip_ros_args(sys.argv[1:], "compare_optimizers")
     a = build_parser().parse_args(argv)
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
-    try:
-        return _main(a)
-    except KeyboardInterrupt:
-        print("compare_optimizers: interrupted" + (f"; finished runs are kept in {a.cache_dir}" if a.cache_dir else ""),
-              file=sys.stderr)
-        return 0
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
-def _raise_interrupt(signum, frame):
-    raise KeyboardInterrupt
+    return run_main(lambda _: _main(a), prog="compare_optimizers")
 
 
 def _main(a) -> int:

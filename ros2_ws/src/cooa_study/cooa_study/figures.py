@@ -13,8 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-COLORS = {"nn_pipd": "tab:blue", "nn_pid": "tab:orange", "elnn_pid": "tab:green", "pid": "tab:gray"}
-ORDER = ("nn_pipd", "nn_pid", "elnn_pid", "pid")
+from nn_pid_controller.controllers import in_order
+
+COLORS = {spec.name: spec.colour for spec in in_order()}
+ORDER = tuple(COLORS)
 EPISODE_KEYS = ("t", "q", "q_ref", "tau", "tau_applied", "error")
 
 

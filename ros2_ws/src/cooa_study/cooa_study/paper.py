@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from manipulator_sim.yaml_io import read_yaml
+from manipulator_common.yaml_io import read_yaml
 
 #: The tables of the paper's section 6, in order.
 TABLE_NUMBERS = ("3", "4", "5", "6", "7", "8")

@@ -17,6 +17,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from manipulator_common.runtime import run_main
+
 from .markdown import write_report
 from .paper import load_paper_reference
 from .results import StudyInputError, load_study
@@ -44,27 +46,13 @@ def strip_ros_args(argv, prog):
         return list(argv)
 
 
-def main(argv=None):
-    import signal
-
+def main(argv=None) -> int:
     if argv is None:
         argv = strip_ros_args(sys.argv[1:], "report")
-    args = build_parser().parse_args(argv)
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
-    try:
-        return _main(args)
-    except KeyboardInterrupt:
-        print("report: interrupted", file=sys.stderr)
-        return 0
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    return run_main(lambda _: _main(build_parser().parse_args(argv)), prog="report")
 
 
-def _raise_interrupt(signum, frame):
-    raise KeyboardInterrupt
-
-
-def _main(args):
+def _main(args) -> int:
     src = Path(args.results)
     out = Path(args.output) if args.output else (src if src.is_dir() else src.parent) / "report"
     try:

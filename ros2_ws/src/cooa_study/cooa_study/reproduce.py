@@ -33,7 +33,7 @@ Environment: ``SEEDS`` (``1,2,3,4,5``), ``REPRODUCE_POPULATION`` (100), ``REPROD
 ``REPRODUCE_DOCS``, ``REPRODUCE_STUDY_DIR``, ``REPRODUCE_INSTALL_GAINS``, ``REPRODUCE_COMPARE`` (1; 0 skips
 the comparison), ``REPRODUCE_COMPARE_BUDGET`` (10000), ``REPRODUCE_COMPARE_POPULATION`` (100),
 ``REPRODUCE_ORIGIN_SHIFT`` (0.3), ``REPRODUCE_WIDEN_CHECK`` (0), ``REPRODUCE_DOMAIN_ID`` (the one
-ROS_DOMAIN_ID of the whole study, 0-101; default one of the study's range 90-99, manipulator_sim.dds).
+ROS_DOMAIN_ID of the whole study, 0-101; default one of the study's range 90-99, manipulator_common.dds).
 """
 from __future__ import annotations
 
@@ -49,7 +49,10 @@ import sys
 import time
 from pathlib import Path
 
-ALL_CONTROLLERS = ("nn_pipd", "nn_pid", "elnn_pid", "pid")
+from manipulator_common.runtime import STOP, Shutdown, run_main
+from nn_pid_controller.controllers import in_order
+
+ALL_CONTROLLERS = tuple(spec.name for spec in in_order())
 SCENARIOS = ("train_ic1", "train_ic2", "initial_condition", "disturbance", "mass_change", "all")
 PAPER_POPULATION, PAPER_ITERATIONS = 100, 500
 MAX_DOMAIN_ID = 101
@@ -147,8 +150,8 @@ def settings(env=None, root=None, widen_check=None) -> dict:
             raise ConfigError(f"REPRODUCE_DOMAIN_ID must be an integer in 0-{MAX_DOMAIN_ID}, got {dom_raw!r}") from None
         if not 0 <= domain <= MAX_DOMAIN_ID:
             raise ConfigError(f"REPRODUCE_DOMAIN_ID must be in 0-{MAX_DOMAIN_ID}, got {domain}")
-    else:  # the study's own range (manipulator_sim.dds: 90-99), clear of test sessions and the demo
-        from manipulator_sim.dds import RANGES
+    else:  # the study's own range (manipulator_common.dds: 90-99), clear of test sessions and the demo
+        from manipulator_common.dds import RANGES
 
         lo, hi = RANGES["study"]
         domain = lo + os.getpid() % (hi - lo + 1)
@@ -196,7 +199,12 @@ def run(cmd, what, cwd, stdout_file=None):
     try:
         _child = subprocess.Popen([str(c) for c in cmd], cwd=cwd, start_new_session=True, stdout=out,
                                   preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None)
-        rc = _child.wait()
+        while True:
+            try:
+                rc = _child.wait(0.2)
+                break
+            except subprocess.TimeoutExpired:
+                STOP.check()  # a stop request: the caller stops the step
     finally:
         if out is not None:
             out.close()
@@ -208,9 +216,10 @@ def run(cmd, what, cwd, stdout_file=None):
     return dt
 
 
-def stop_child(child, grace_s=4.0):
+def stop_child(child, grace_s=3.0):
     """SIGINT to the step's process group, SIGKILL after ``grace_s`` (tune's checkpoint is atomic, so a
-    killed step loses at most its iteration in flight); reproduce itself ends within 5 s."""
+    killed step loses at most its iteration in flight); reproduce itself ends within 5 s
+    (manipulator_common.runtime.GRACE_S)."""
     if child is None:
         return
     for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGKILL, 1.0)):
@@ -473,10 +482,6 @@ def build_results(cfg, meta, comparison, widen) -> "object":
 # Main
 # ----------------------------------------------------------------------------------------------
 
-def _on_term(signum, frame):
-    raise KeyboardInterrupt
-
-
 def build_parser():
     ap = argparse.ArgumentParser(prog="reproduce", description=__doc__.split("\n\n")[0])
     ap.add_argument("--widen-check", action="store_true", default=None,
@@ -490,6 +495,10 @@ def main(argv=None) -> int:
     from .report import strip_ros_args
 
     args = build_parser().parse_args(strip_ros_args(sys.argv[1:], "reproduce") if argv is None else argv)
+    return run_main(lambda _: _main(args), prog="reproduce")
+
+
+def _main(args) -> int:
     try:
         cfg = settings(widen_check=args.widen_check)
     except ConfigError as exc:
@@ -501,7 +510,6 @@ def main(argv=None) -> int:
         print("reproduce: 'ros2' is not on PATH: run 'source tools/env.sh' first (make reproduce does)",
               file=sys.stderr)
         return 2
-    signal.signal(signal.SIGTERM, _on_term)
     os.environ["ROS_DOMAIN_ID"] = str(cfg["domain"])
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     root, out = cfg["root"], cfg["out"]
@@ -616,7 +624,7 @@ def main(argv=None) -> int:
         account()
         log(f"FAILED: {exc}. Run again to continue (tuning resumes from its checkpoints).")
         return 1
-    except KeyboardInterrupt:
+    except Shutdown:
         stop_child(_child)
         account()
         log("interrupted: run 'make reproduce' again to continue (tuning resumes from its checkpoints)")

@@ -33,9 +33,12 @@ from pathlib import Path
 
 import numpy as np
 
+from nn_pid_controller.controllers import in_order
+
 FORMAT = "cooa_study.results/1"
 #: The controllers of the study, in the paper's order, then the project's baseline.
-CONTROLLER_ORDER = ("nn_pipd", "nn_pid", "elnn_pid", "pid")
+#: The registered controllers in table order (nn_pid_controller.controllers).
+CONTROLLER_ORDER = tuple(spec.name for spec in in_order())
 #: Every scenario a run is evaluated on (train_ic1 + train_ic2 = the training cost).
 SCENARIOS = ("train_ic1", "train_ic2", "initial_condition", "disturbance", "mass_change", "all")
 

@@ -89,7 +89,7 @@ def test_normalization_an_input_gain_only_scales_its_weights(name, pairs):
     spec = get_spec(name)
     step = networks.nn_pipd_step if name == "nn_pipd" else networks.elnn_pid_step
     rng = np.random.default_rng(5)
-    tab = B.DEFAULT_BOUNDS[name]
+    tab = spec.bounds
     prm = {n: rng.uniform(tab[n].lo, min(tab[n].hi, tab[n].lo + 1.0)) for n in spec.param_names}
     errors = 0.05 * np.sin(np.arange(300) * 0.05) + 0.01 * rng.standard_normal(300)
     ref = _run(step, spec, prm, errors)

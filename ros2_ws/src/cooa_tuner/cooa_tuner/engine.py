@@ -44,6 +44,7 @@ first run on a machine pays the compilation.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -52,8 +53,9 @@ from numba import njit, prange
 
 from manipulator_sim.dynamics import ArmParams, plant_step_lanes
 from manipulator_sim.scenarios import TRAINING_SCENARIOS, Scenario, get_scenarios
-from nn_pid_controller.controllers import DEFAULT_DERIVATIVE_START, P_MAX, S_MAX, ControllerSpec, get_spec
-from nn_pid_controller.feedback import control_step_lanes
+from nn_pid_controller.controllers import (DEFAULT_DERIVATIVE_START, N_BUILTIN, P_MAX, S_MAX,
+                                          ControllerSpec, get_spec, rebind)
+from nn_pid_controller.feedback import control_kernels, control_step_lanes
 
 from .objective import RHO, objective_definition, objective_digest, objective_update, objective_update_lanes
 
@@ -155,6 +157,16 @@ def _run_lanes(cid, params, state0, g_scen, g_first, g_count, n_scen, x0, arm_pl
         _run_group(g_scen[g], g_first[g], g_count[g], n_scen, cid, params, state0, x0, arm_plant, dist,
                    torque_limit, max_velocity, n_steps, q_ref, qdd_ref, arm_nominal, h, record,
                    itse_j, sign_changes, max_err, diverged, steps_done, rec_x, rec_tau, rec_tau_applied, rec_e)
+
+
+@functools.lru_cache(maxsize=None)
+def batch_kernel(spec: ControllerSpec):
+    """:func:`_run_lanes` for ``spec``: the cached kernel of the built-in controllers, or one compiled
+    for an extension's dispatch (:func:`nn_pid_controller.feedback.control_kernels`)."""
+    if spec.cid < N_BUILTIN:
+        return _run_lanes
+    group = rebind(_run_group, control_step_lanes=control_kernels(spec)[0])
+    return rebind(_run_lanes, _run_group=group)
 
 
 def lane_groups(n_candidates: int, n_scenarios: int, lanes: int = LANES):
@@ -279,7 +291,7 @@ class EpisodeEngine:
 
                 numba.set_num_threads(int(self.threads))
             g_scen, g_first, g_count = lane_groups(N, M)
-            _run_lanes(self.spec.cid, np.ascontiguousarray(P), self.state0, g_scen, g_first, g_count, M,
+            batch_kernel(self.spec)(self.spec.cid, np.ascontiguousarray(P), self.state0, g_scen, g_first, g_count, M,
                        self.x0, self.arm_plant, self.dist, self.torque_limit, self.max_velocity, self.n_steps,
                        self.q_ref, self.qdd_ref, self.arm_nom_vec, self.h, record, itse_j, c0, emax, div, steps,
                        rec_x, rec_tau, rec_tau_app, rec_e)

@@ -24,7 +24,7 @@ from collections import OrderedDict
 import numpy as np
 
 from manipulator_sim.dynamics import ARM_VECTOR_SIZE, ArmParams
-from manipulator_sim.parameters import ConfigError, Param, ParameterTable
+from manipulator_common.parameters import ConfigError, Param, ParameterTable
 from manipulator_sim.scenarios import get_scenarios, load_scenarios
 from nn_pid_controller.controllers import DEFAULT_DERIVATIVE_START, DERIVATIVE_START, get_spec
 
@@ -189,9 +189,10 @@ def fill_response(response, eng, res, tr):
 
 
 import rclpy  # noqa: E402  (the evaluator above imports without rclpy)
-from rclpy.executors import ExternalShutdownException  # noqa: E402
+import rclpy.executors  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 
+from manipulator_common.runtime import run_node  # noqa: E402
 from manipulator_interfaces.srv import EvaluateBatch  # noqa: E402
 
 
@@ -245,23 +246,9 @@ class EpisodeServer(Node):
         return response
 
 
-def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    rc = 0
-    try:
-        node = EpisodeServer()
-        rclpy.spin(node)
-    except ConfigError as exc:
-        print(f"episode_server: {exc}", file=sys.stderr)
-        rc = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return rc
+def main(args=None) -> int:
+    return run_node(EpisodeServer, prog="episode_server", args=args,
+                    executor=rclpy.executors.SingleThreadedExecutor)
 
 
 if __name__ == "__main__":

@@ -34,7 +34,7 @@ import numpy as np
 
 from manipulator_sim import topics
 from manipulator_sim.dynamics import ArmParams
-from manipulator_sim.parameters import ConfigError, Param, ParameterTable
+from manipulator_common.parameters import ConfigError, Param, ParameterTable
 from manipulator_sim.scenarios import EVALUATION_SCENARIOS, get_scenarios
 from nn_pid_controller.gains import load_gains
 
@@ -204,10 +204,12 @@ class GraphEpisodeError(RuntimeError):
 
 
 import rclpy  # noqa: E402  (the engine backend above imports without rclpy)
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
+
+from manipulator_common.runtime import STOP, run_node  # noqa: E402
 
 
 class EvaluateNode(Node):
@@ -283,6 +285,7 @@ class EvaluateNode(Node):
         def spin_until(cond, limit, what):
             t_end = time.monotonic() + limit
             while not cond():
+                STOP.check()  # a stop request ends the episode; the finally below stops the nodes
                 ex.spin_once(timeout_sec=0.05)
                 for proc, _ in procs:
                     if proc.poll() is not None and not cond():
@@ -350,28 +353,15 @@ def format_table(controller, backend, results) -> str:
     return "\n".join(lines)
 
 
-def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    rc = 0
-    try:
-        node = EvaluateNode()
+def main(args=None) -> int:
+    def work(node) -> int:
         doc = node.run()
         print(format_table(doc["controller"], doc["backend"], doc["scenarios"]))
         print(json.dumps(doc, separators=(",", ":")))
-    except (ConfigError, ValueError) as exc:
-        print(f"evaluate: {exc}", file=sys.stderr)
-        rc = 2
-    except GraphEpisodeError as exc:
-        print(f"evaluate: {exc}", file=sys.stderr)
-        rc = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        rc = 130
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return rc
+        return 0
+
+    return run_node(EvaluateNode, prog="evaluate", args=args, work=work,
+                    expected={GraphEpisodeError: 1, ValueError: 2})
 
 
 if __name__ == "__main__":

@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from manipulator_sim.dynamics import ArmParams
-from manipulator_sim.parameters import ConfigError, Param, ParameterTable
+from manipulator_common.parameters import ConfigError, Param, ParameterTable
 from manipulator_sim.scenarios import TRAINING_SCENARIOS, get_scenarios, scenarios_yaml
 from nn_pid_controller.bounds import SearchSpace, controller_search_space
 from nn_pid_controller.controllers import CONTROLLERS, DEFAULT_DERIVATIVE_START, DERIVATIVE_START, get_spec
@@ -359,10 +359,10 @@ def default_command(cfg) -> str:
     return "ros2 run cooa_tuner tune --ros-args " + " ".join(f"-p {k}:={fmt(d[k])}" for k in names)
 
 
-import rclpy  # noqa: E402  (run_tuning above imports without rclpy)
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor  # noqa: E402
+from rclpy.executors import MultiThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 
+from manipulator_common.runtime import STOP, Shutdown, run_node  # noqa: E402
 from manipulator_interfaces.msg import TuningProgress  # noqa: E402
 
 from .batch_client import BatchClient, EvaluationError, Interrupted, NoServers  # noqa: E402
@@ -373,9 +373,8 @@ class TunerNode(Node):
     on demand. :meth:`run` tunes (blocking, in the calling thread) while an executor thread serves the
     node's callbacks."""
 
-    def __init__(self, stop=None, **kwargs):
+    def __init__(self, **kwargs):
         super().__init__("cooa_tuner", **kwargs)
-        self._stop = stop   # a SignalFlag (true once SIGINT/SIGTERM came) or None
         values = TUNE_PARAMETERS.declare(self)
         self.cfg = TuneConfig(**values)
         self.cfg.command = default_command(self.cfg)
@@ -415,7 +414,7 @@ class TunerNode(Node):
 
     @property
     def stopping(self) -> bool:
-        return self._stop is not None and bool(self._stop)
+        return bool(STOP)
 
     def evaluate(self, X):
         if self.stopping:
@@ -474,34 +473,17 @@ class TunerNode(Node):
             self.local_server = None
 
 
-def main(args=None):
-    from manipulator_sim.callbacks import init
+def main(args=None) -> int:
+    def work(node) -> int:
+        try:
+            node.run()
+        except (Shutdown, Interrupted):
+            print("[INFO] [cooa_tuner]: interrupted: the checkpoint of the last finished iteration is "
+                  "kept; resume with -p resume:=true", file=sys.stderr, flush=True)
+        return 0
 
-    stop = init(args)   # SIGINT/SIGTERM set a flag: COOA stops between evaluations, the context stays valid
-    node = None
-    rc = 0
-    try:
-        node = TunerNode(stop=stop)
-        node.run()
-    except ConfigError as exc:
-        print(f"tune: {exc}", file=sys.stderr)
-        rc = 2
-    except (KeyboardInterrupt, ExternalShutdownException, Interrupted):
-        print("[INFO] [cooa_tuner]: interrupted: the checkpoint of the last finished iteration is kept; "
-              "resume with -p resume:=true", file=sys.stderr, flush=True)
-    except (EvaluationError, ValueError) as exc:
-        if node is not None:
-            node.get_logger().error(str(exc))
-        else:
-            print(f"tune: {exc}", file=sys.stderr)
-        rc = 1
-    finally:
-        stop.ignore()
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return rc
+    return run_node(TunerNode, prog="tune", args=args, work=work,
+                    expected={EvaluationError: 1, ValueError: 1})
 
 
 if __name__ == "__main__":

@@ -1,33 +1,19 @@
-"""ROS parameters declared once, from a table: name, type, default, description, range, read-only.
+"""ROS parameters declared once, from a table; the node's typed configuration comes from it.
 
-Every node of the workspace describes its parameters as a :class:`ParameterTable` of :class:`Param`
-entries (the idea of ros2_controllers' ``generate_parameter_library``, in plain Python) and builds its
-configuration from it. The table
-
-* validates the values at start (overrides from ``-p name:=value`` and ``--params-file``) and raises
-  :class:`ConfigError` naming the parameter, before anything is declared;
-* declares every parameter with a typed :class:`~rcl_interfaces.msg.ParameterDescriptor` (description,
-  ``additional_constraints``, ``floating_point_range`` / ``integer_range``, ``read_only``), so
-  ``ros2 param describe`` and ``ros2 param list`` show them;
-* guards run-time changes through the standard parameter services: a read-only parameter is refused
-  by rclpy ("Trying to set a read-only parameter"), a wrong type or a value out of range too, and a
-  value that fails the entry's own check is refused with the reason; an accepted change of a
-  ``read_only=False`` parameter is handed to the node's ``on_change`` callback, which applies it (the
-  controller's gains take effect at its next step).
-
-An integer given for a double parameter (``rate_hz:=500``) is taken as that double, at start and at
-run time, as a user expects; every other type mismatch is an error.
-
-The pure part (``Param``, ``ParameterTable.validate``) imports without rclpy; :meth:`ParameterTable.
-declare` needs an rclpy node.
+A node lists its parameters as a :class:`ParameterTable` of :class:`Param` entries (the idea of
+ros2_controllers' ``generate_parameter_library``, in plain Python). The table validates values at
+start (naming the parameter in a :class:`ConfigError`), declares each parameter with a typed
+descriptor, guards run-time changes, and builds the node's frozen configuration class
+(:meth:`ParameterTable.config_class`). Details: ``docs/runtime.md``. Imports without rclpy.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+import dataclasses
+from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Optional
 
-__all__ = ["ConfigError", "Param", "ParameterTable", "TYPES"]
+__all__ = ["ConfigError", "Config", "Param", "ParameterTable", "TYPES"]
 
 #: Parameter types by name (the rcl_interfaces names, lower case).
 TYPES = ("bool", "integer", "double", "string", "bool_array", "integer_array", "double_array",
@@ -189,6 +175,31 @@ def _ros_type(name: str) -> int:
     return getattr(ParameterType, f"PARAMETER_{name.upper()}")
 
 
+_PY_TYPES = {"bool": bool, "integer": int, "double": float, "string": str, "bool_array": list,
+             "integer_array": list, "double_array": list, "string_array": list}
+
+
+class Config:
+    """Base of the configuration classes that :meth:`ParameterTable.config_class` builds."""
+
+    TABLE: "ParameterTable"
+
+    @classmethod
+    def from_values(cls, values: dict | None = None):
+        """The configuration from parameter values (validated; defaults for the missing ones)."""
+        return cls(**cls.TABLE.validate(values))
+
+    def replace(self, **changes):
+        """A copy with ``changes`` (validated like values at start)."""
+        merged = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        merged.update(changes)
+        return type(self).from_values(merged)
+
+    def as_dict(self) -> dict:
+        """``{parameter: value}`` in table order."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
 #: Parameters rclpy itself declares or reads; never reported as unknown.
 _ROS_OWN = frozenset({"use_sim_time", "start_type_description_service"})
 
@@ -230,6 +241,19 @@ class ParameterTable:
             v = values.get(p.name, p.default)
             out[p.name] = None if v is None else p.coerce(v)
         return out
+
+    def config_class(self, name: str, base: type | None = None, doc: str = "") -> type:
+        """A frozen dataclass with one typed field per parameter, in table order.
+
+        Build instances with ``cls.from_values(values)`` (validated, defaults where ``values`` has
+        none); ``cfg.replace(**changes)`` validates the changes. ``base`` may add derived values
+        (properties, ``functools.cached_property``) and methods."""
+        fields = [(p.name, _PY_TYPES[p.type], dataclasses.field(default=None)) for p in self]
+        bases = (base, Config) if base is not None else (Config,)
+        cls = dataclasses.make_dataclass(name, fields, bases=bases, frozen=True, eq=True)
+        cls.TABLE = self
+        cls.__doc__ = doc or f"The validated parameters of a node ({', '.join(self.params)})."
+        return cls
 
     def markdown(self) -> str:
         """The table as Markdown rows (name, type, default, changeable, description): for the docs

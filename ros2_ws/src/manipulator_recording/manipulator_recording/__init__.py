@@ -22,12 +22,12 @@ from .errors import CorruptRecordingWarning, McapIOError, RecordingWarning, Trun
 from .msgdefs import (DEFAULT_QOS, PRIMITIVE_TYPES, import_message_class, message_definition,
                       normalize_type_name, parse_qos_yaml, qos_from_rclpy, qos_profiles_yaml, type_hash)
 from .reader import FileReport, RawMessage, RecordingReader, read_messages, recording_files, recording_info
-from .writer import (DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_INTERVAL_S, LIBRARY, McapRecorder, RecordingWriter,
-                     StopSignals, close_all_recorders, install_signal_handlers)
+from .writer import (DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_INTERVAL_S, LIBRARY, McapRecorder,
+                     close_all_recorders)
 
 __all__ = [
     "McapIOError", "RecordingWarning", "TruncatedRecordingWarning", "CorruptRecordingWarning",
-    "McapRecorder", "RecordingWriter", "install_signal_handlers", "close_all_recorders", "StopSignals",
+    "McapRecorder", "close_all_recorders",
     "LIBRARY", "DEFAULT_CHUNK_SIZE", "DEFAULT_FLUSH_INTERVAL_S",
     "RecordingReader", "RawMessage", "FileReport", "read_messages", "recording_info", "recording_files",
     "message_definition", "type_hash", "normalize_type_name", "import_message_class", "PRIMITIVE_TYPES",

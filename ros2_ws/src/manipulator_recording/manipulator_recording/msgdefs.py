@@ -1,7 +1,7 @@
 """Message definitions, type hashes and type names for MCAP schemas, and QoS in rosbag2's form.
 
 The definitions (``ros2msg`` schema text exactly as rosbag2's ``LocalMessageDefinitionSource`` builds
-it, ``wstring`` included) come from :mod:`manipulator_sim.message_definitions`, the one implementation
+it, ``wstring`` included) come from :mod:`manipulator_common.message_definitions`, the one implementation
 the Foxglove bridge uses too; this module re-exports them with :class:`McapIOError` as the error type.
 
 **QoS**: ``offered_qos_profiles`` channel metadata is a YAML sequence of maps with rosbag2's (format
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import Optional
 
-from manipulator_sim import message_definitions as _md
+from manipulator_common import message_definitions as _md
 
 from .errors import McapIOError
 
@@ -35,7 +35,7 @@ def _as_mcap_error(fn):
     return wrapped
 
 
-# The definitions live in manipulator_sim.message_definitions (the Foxglove bridge needs them too);
+# The definitions live in manipulator_common.message_definitions (the Foxglove bridge needs them too);
 # here they raise McapIOError, as every other recording error.
 normalize_type_name = _as_mcap_error(_md.normalize_type_name)
 split_type = _as_mcap_error(_md.split_type)

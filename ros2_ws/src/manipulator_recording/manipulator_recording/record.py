@@ -28,18 +28,20 @@ from __future__ import annotations
 import argparse
 import datetime
 import re
+import signal
 import sys
 import time
 from dataclasses import dataclass
 from typing import Optional
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+
+from manipulator_common.runtime import STOP, run_node
 
 from .errors import McapIOError
 from .msgdefs import import_message_class
-from .writer import DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_INTERVAL_S, McapRecorder, StopSignals
+from .writer import DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_INTERVAL_S, McapRecorder
 
 USAGE_EPILOG = """examples:
   ros2 run manipulator_recording record -o run1 /joint_states /joint_torques /reference /tracking_error
@@ -155,6 +157,8 @@ class RecorderNode(Node):
         super().__init__("mcap_recorder", **node_kwargs)
         self.options = options
         self.recorder = recorder
+        self.exit_code = 0
+        self._finished = False
         self.subs: dict = {}
         self.classes: dict = {}
         self.stats: dict = {}
@@ -284,8 +288,14 @@ class RecorderNode(Node):
         return n
 
     # -- the end --------------------------------------------------------------------------------------
-    def finish(self, stop: Optional[StopSignals] = None) -> int:
+    def close(self) -> None:
+        """:meth:`finish` unless it ran (the runtime calls this before destroying the node)."""
+        if not self._finished:
+            self.exit_code = self.finish() or self.exit_code
+
+    def finish(self) -> int:
         """Drain the subscriptions, close the file, print the counts per topic; returns the exit code."""
+        self._finished = True
         rc = 0
         self.drain_all()
         for sub in list(self.subs.values()):
@@ -299,7 +309,7 @@ class RecorderNode(Node):
         if self.recorder.error is not None:
             print(f"record: error: {self.recorder.error}", file=sys.stderr, flush=True)
             rc = 1
-        why = f" (signal {stop.name})" if stop is not None and stop.stopped else ""
+        why = f" (signal {signal.Signals(STOP.signum).name})" if STOP.signum else ""
         print(f"record: wrote {self.recorder.durable_count} messages on {len(self.stats)} topics to "
               f"{self.recorder.path}{why}", flush=True)
         lost = 0
@@ -314,10 +324,10 @@ class RecorderNode(Node):
         return rc
 
 
-def spin_until_stopped(node: RecorderNode, executor, stop: StopSignals, duration: float = 0.0):
-    """Spin until a signal, the duration, or the end of the context; cut chunks on time."""
+def spin_until_stopped(node: RecorderNode, executor, duration: float = 0.0):
+    """Spin until a stop request, the duration, or the end of the context; cut chunks on time."""
     t_end = time.monotonic() + duration if duration else None
-    while not stop.stopped and node.context.ok():
+    while not STOP and node.context.ok():
         executor.spin_once(timeout_sec=0.05)
         node.recorder.maybe_flush()
         if t_end is not None and time.monotonic() >= t_end:
@@ -326,48 +336,36 @@ def spin_until_stopped(node: RecorderNode, executor, stop: StopSignals, duration
 
 def main(args=None) -> int:
     """``args``: the full command line (program name first), ROS arguments (--ros-args ...) allowed."""
-    from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
 
     argv = list(sys.argv if args is None else args)
     options = parse_args(remove_ros_args(argv)[1:])
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    stop = StopSignals()
-    node = None
-    recorder = None
-    rc = 0
-    try:
+
+    def make_node():
         recorder = McapRecorder(options.output, chunk_size=options.chunk_size,
-                                flush_interval_s=options.flush_interval, compression=options.compression,
-                                overwrite=options.overwrite)
-        node = RecorderNode(options, recorder)
+                                flush_interval_s=options.flush_interval,
+                                compression=options.compression, overwrite=options.overwrite)
+        return RecorderNode(options, recorder)
+
+    def work(node) -> int:
         if options.executor == "events":
-            from rclpy.experimental import EventsExecutor
-
-            executor = EventsExecutor()
+            from rclpy.experimental import EventsExecutor as Executor
         else:
-            from rclpy.executors import SingleThreadedExecutor
-
-            executor = SingleThreadedExecutor()
+            from rclpy.executors import SingleThreadedExecutor as Executor
+        executor = Executor()
         executor.add_node(node)
-        print(f"record: recording to {recorder.path}"
-              + (f" for {options.duration:g} s" if options.duration else " (Ctrl-C to stop)"), flush=True)
-        spin_until_stopped(node, executor, stop, options.duration)
+        print(f"record: recording to {node.recorder.path}"
+              + (f" for {options.duration:g} s" if options.duration else " (Ctrl-C to stop)"),
+              flush=True)
+        try:
+            spin_until_stopped(node, executor, options.duration)
+        except McapIOError as exc:
+            print(f"record: error: {exc}", file=sys.stderr, flush=True)
+            node.exit_code = 1
         executor.remove_node(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except McapIOError as exc:
-        print(f"record: error: {exc}", file=sys.stderr, flush=True)
-        rc = 1
-    finally:
-        stop.raise_on_repeat = False   # closing the file: further signals are only counted
-        if node is not None:
-            rc = node.finish(stop) or rc
-            node.destroy_node()
-        elif recorder is not None:
-            recorder.close()
-        rclpy.try_shutdown()
-    return rc
+        return node.finish() or node.exit_code
+
+    return run_node(make_node, prog="record", args=argv, work=work)
 
 
 if __name__ == "__main__":

@@ -38,15 +38,14 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
+from manipulator_common.runtime import STOP, run_node
 from manipulator_sim import topics
 
 from .errors import McapIOError, RecordingWarning
 from .msgdefs import import_message_class, parse_qos_yaml, replay_qos
 from .reader import RecordingReader
-from .writer import StopSignals
 
 MARKER_TYPE = topics.TYPES[topics.ARM_MARKERS]
 JOINT_STATE_TYPE = topics.TYPES[topics.JOINT_STATES]
@@ -241,9 +240,9 @@ class ReplayNode(Node):
         msg.clock.sec, msg.clock.nanosec = divmod(int(ns), 1_000_000_000)
         self.clock_pub.publish(msg)
 
-    def wait_for_subscribers(self, stop: StopSignals, seconds: float):
+    def wait_for_subscribers(self, seconds: float):
         t_wait = time.monotonic() + seconds
-        while time.monotonic() < t_wait and not stop.stopped:
+        while time.monotonic() < t_wait and not STOP:
             if all(p.get_subscription_count() > 0 for p in self.pubs.values()):
                 break
             time.sleep(0.02)
@@ -251,13 +250,13 @@ class ReplayNode(Node):
         extra = ([self.clock_pub] if self.clock_pub is not None else []) + \
             ([st["pub"] for st in self.markers.topics.values()] if self.markers is not None else [])
         t_extra = min(t_wait, time.monotonic() + 1.0)
-        while extra and time.monotonic() < t_extra and not stop.stopped:
+        while extra and time.monotonic() < t_extra and not STOP:
             if all(p.get_subscription_count() > 0 for p in extra):
                 break
             time.sleep(0.02)
         time.sleep(0.1)  # let the discovery of the other direction settle
 
-    def play_once(self, stop: StopSignals) -> int:
+    def play_once(self) -> int:
         """One pass over the recording in log-time order; returns the messages published."""
         rate = self.options.rate
         period = 1.0 / self.options.clock_hz
@@ -268,12 +267,12 @@ class ReplayNode(Node):
         n = 0
         last_ns = None
         for m in self.plan.reader.iter_raw(list(self.pubs), log_time_order=True):
-            if stop.stopped:
+            if STOP:
                 break
             if first is None:
                 first, wall0 = m.log_time_ns, time.perf_counter()
             target = wall0 + (m.log_time_ns - first) / 1e9 / rate
-            while not stop.stopped:
+            while not STOP:
                 now = time.perf_counter()
                 wait = target - now
                 if self.clock_pub is not None and now - last_clock_wall >= period and n:
@@ -284,7 +283,7 @@ class ReplayNode(Node):
                 if wait <= 0:
                     break
                 time.sleep(min(wait, period, 0.05))
-            if stop.stopped:
+            if STOP:
                 break
             now = time.perf_counter()
             if self.clock_pub is not None and m.log_time_ns >= clock_ns and \
@@ -317,9 +316,9 @@ class ReplayNode(Node):
             ok = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and ok
         return ok
 
-    def play(self, stop: StopSignals) -> int:
-        while not stop.stopped:
-            n = self.play_once(stop)
+    def play(self) -> int:
+        while not STOP:
+            n = self.play_once()
             if n == 0:
                 _say("warning", "no messages to replay")
                 break
@@ -332,7 +331,6 @@ class ReplayNode(Node):
 
 def main(args=None) -> int:
     """``args``: the full command line (program name first), ROS arguments (--ros-args ...) allowed."""
-    from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
 
     argv = list(sys.argv if args is None else args)
@@ -348,36 +346,35 @@ def main(args=None) -> int:
         if not plan.complete:
             _say("warning", f"{options.path} has no valid summary (truncated: the writer was killed?); "
                             f"replaying up to its last complete chunk")
-        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-        stop = StopSignals()
-        node = None
-        rc = 0
-        try:
-            node = ReplayNode(plan, options)
-            if options.wait_for_subscribers > 0:
-                node.wait_for_subscribers(stop, options.wait_for_subscribers)
-            if options.delay > 0:
-                time.sleep(options.delay)
-            print(f"replay: playing {options.path} ({len(node.pubs)} topics) at rate {options.rate:g}"
-                  + (" in a loop" if options.loop else ""), flush=True)
-            node.play(stop)
-            if not stop.stopped:   # the last samples reach reliable subscribers before the publishers go
-                node.wait_for_acks(2.0)
-            print(f"replay: published {node.published} messages", flush=True)
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        except McapIOError as exc:
-            _say("error", exc)
-            rc = 1
-        except (ValueError, OSError) as exc:   # --arm-params
-            _say("error", f"{type(exc).__name__}: {exc}")
-            rc = 1
-        finally:
-            stop.raise_on_repeat = False
-            if node is not None:
-                node.destroy_node()
-            rclpy.try_shutdown()
-    return rc
+
+        def make_node():
+            try:
+                return ReplayNode(plan, options)
+            except (ValueError, OSError) as exc:   # --arm-params
+                raise ReplayError(f"{type(exc).__name__}: {exc}") from None
+
+        def work(node) -> int:
+            try:
+                if options.wait_for_subscribers > 0:
+                    node.wait_for_subscribers(options.wait_for_subscribers)
+                if options.delay > 0:
+                    STOP.wait(options.delay)
+                print(f"replay: playing {options.path} ({len(node.pubs)} topics) at rate "
+                      f"{options.rate:g}" + (" in a loop" if options.loop else ""), flush=True)
+                node.play()
+                if not STOP:  # the last samples reach reliable subscribers before the publishers go
+                    node.wait_for_acks(2.0)
+                print(f"replay: published {node.published} messages", flush=True)
+            except McapIOError as exc:
+                _say("error", exc)
+                return 1
+            return 0
+
+        return run_node(make_node, prog="replay", args=argv, work=work, expected={ReplayError: 1})
+
+
+class ReplayError(Exception):
+    """A replay that cannot start (bad options); printed as one line, exit code 1."""
 
 
 if __name__ == "__main__":

@@ -23,17 +23,14 @@ on disk (the messages of the complete chunks) and what is lost (the chunk in pro
 then refuses further writes (each one raises, so a caller can count them) and :meth:`close` leaves the
 file readable up to its last complete chunk.
 
-Signals: :meth:`McapRecorder.close` is idempotent and an ``atexit`` hook closes every recorder still
-open. :func:`install_signal_handlers` (for programs that record: ``tune``, ``evaluate``) turns SIGTERM
-into an exception like SIGINT's, deferred while a recorder is in the middle of a write, so ``with``
-blocks and the atexit hook close the files with their summary. :class:`StopSignals` (for the ``record``
-and ``replay`` executables) turns SIGINT/SIGTERM into a stop flag their loops poll.
+Signals: :meth:`McapRecorder.close` is idempotent; an ``atexit`` hook and the signal policy's forced
+exit (:mod:`manipulator_common.runtime`) close every recorder still open, and a write in progress is
+a shielded section that the forced exit lets finish.
 """
 from __future__ import annotations
 
 import atexit
 import os
-import signal
 import sys
 import threading
 import time
@@ -43,11 +40,13 @@ from typing import Iterable, Optional
 
 from mcap.writer import CompressionType, Writer
 
+from manipulator_common.runtime import STOP, on_forced_exit
+
 from .errors import McapIOError, os_error_text
 from .msgdefs import message_definition, normalize_type_name, parse_qos_yaml, qos_profiles_yaml, type_hash
 
-__all__ = ["McapRecorder", "RecordingWriter", "install_signal_handlers", "close_all_recorders",
-           "StopSignals", "LIBRARY", "DEFAULT_CHUNK_SIZE", "DEFAULT_FLUSH_INTERVAL_S", "ROSBAG2_VERSION"]
+__all__ = ["McapRecorder", "close_all_recorders", "LIBRARY", "DEFAULT_CHUNK_SIZE",
+           "DEFAULT_FLUSH_INTERVAL_S", "ROSBAG2_VERSION"]
 
 try:
     __version__ = _pkg_version("manipulator_recording")
@@ -113,93 +112,21 @@ class _FdSink:
 
 
 # =====================================================================================================
-# signals
+# the signal policy (manipulator_common.runtime): a write in progress is a shielded section, and the
+# forced exit closes every open recorder
 # =====================================================================================================
-class _SignalState:
-    busy = 0              # main-thread recorder operations in progress
-    pending = None        # signal number deferred until busy drops to 0
-
-
-_SIG = _SignalState()
-_MAIN_THREAD = threading.main_thread().ident
 _OPEN_RECORDERS: set = set()
 _OPEN_LOCK = threading.Lock()
 
 
-def _raise_for_signal(signum: int):
-    if signum == signal.SIGINT:
-        raise KeyboardInterrupt
-    raise SystemExit(128 + signum)
-
-
 def _enter() -> bool:
-    if threading.get_ident() == _MAIN_THREAD:
-        _SIG.busy += 1
-        return True
-    return False
+    STOP.shield_enter()
+    return True
 
 
-def _leave(entered: bool):
+def _leave(entered: bool) -> None:
     if entered:
-        _SIG.busy -= 1
-        if _SIG.pending is not None and _SIG.busy == 0:
-            signum, _SIG.pending = _SIG.pending, None
-            _raise_for_signal(signum)
-
-
-def install_signal_handlers(signals=(signal.SIGINT, signal.SIGTERM)):
-    """Make SIGINT raise KeyboardInterrupt and SIGTERM raise SystemExit(128+15) -- deferred while a
-    recorder is in the middle of a write or a close -- so that ``with McapRecorder(...)`` blocks and the
-    atexit hook close every recording with its summary. Call it from the main thread of a program that
-    records; ``signals=(signal.SIGTERM,)`` leaves SIGINT to rclpy."""
-    def handler(signum, frame):
-        if _SIG.busy:
-            _SIG.pending = signum
-            return
-        _raise_for_signal(signum)
-
-    for s in signals:
-        signal.signal(s, handler)
-
-
-class StopSignals:
-    """SIGINT and SIGTERM set :attr:`signal` (the number of the first one) instead of raising, for the
-    polling loops of ``record`` and ``replay``. A repeated signal raises KeyboardInterrupt (deferred
-    while a recorder is inside a write) as long as :attr:`raise_on_repeat` is true; set it false for the
-    final steps (closing the file), where further signals are only counted. Install after
-    ``rclpy.init(..., signal_handler_options=SignalHandlerOptions.NO)``."""
-
-    def __init__(self, signals=(signal.SIGINT, signal.SIGTERM)):
-        self.signal: Optional[int] = None
-        self.count = 0
-        self.raise_on_repeat = True
-        self._previous = {}
-        for s in signals:
-            self._previous[s] = signal.signal(s, self._handler)
-
-    def _handler(self, signum, frame):
-        self.count += 1
-        if self.signal is None:
-            self.signal = signum
-            return
-        if not self.raise_on_repeat:
-            return
-        if _SIG.busy:
-            _SIG.pending = signal.SIGINT   # KeyboardInterrupt once the write is complete
-            return
-        raise KeyboardInterrupt
-
-    @property
-    def stopped(self) -> bool:
-        return self.signal is not None
-
-    @property
-    def name(self) -> str:
-        return signal.Signals(self.signal).name if self.signal is not None else ""
-
-    def restore(self):
-        for s, h in self._previous.items():
-            signal.signal(s, h)
+        STOP.shield_exit()
 
 
 def close_all_recorders():
@@ -214,6 +141,7 @@ def close_all_recorders():
 
 
 atexit.register(close_all_recorders)
+on_forced_exit(close_all_recorders)
 
 
 def _is_raw(obj) -> bool:
@@ -615,5 +543,3 @@ class McapRecorder:
         return f"McapRecorder({str(self.path)!r}, messages={self.message_count}, closed={self._closed})"
 
 
-#: The same class under the name of rosbag2_py's writer.
-RecordingWriter = McapRecorder

@@ -594,13 +594,16 @@ def test_failed_write_says_what_is_on_disk_and_what_is_lost(tmp_path, where):
 WRITER_SCRIPT = textwrap.dedent("""
     import sys, time
     import manipulator_recording as m
+    from manipulator_common.runtime import STOP, install
     from manipulator_sim.topics import JOINT_NAMES
     path, mode = sys.argv[1], sys.argv[2]
-    m.install_signal_handlers()
+    install()
     def loop(rec):
         rec.add_topic("/joint_states", "sensor_msgs/msg/JointState")
         i = 0
-        while True:
+        # "with": a program that looks at the stop request; "atexit": one that never does (the
+        # policy's forced exit closes the recorder)
+        while not (mode == "with" and STOP):
             rec.write("/joint_states", m.encode_joint_state(i * 10**6, JOINT_NAMES, [i, 0, 0], [0, 0, 0],
                                                             [0, 0, 0]), i * 10**6)
             i += 1
@@ -646,8 +649,8 @@ def test_sigint_sigterm_close_with_summary(tmp_path, sig, mode):
         if proc.poll() is None:
             proc.kill()
             proc.communicate()
-    # SIGTERM -> SystemExit(128 + 15); SIGINT -> KeyboardInterrupt, which Python ends by re-raising SIGINT
-    assert proc.returncode == (143 if sig == signal.SIGTERM else -signal.SIGINT), err
+    # the signal policy (manipulator_common.runtime): exit 0, by the loop's end or the forced exit
+    assert proc.returncode == 0, err
     summ = _mcap_summary(path)
     assert summ is not None and summ.statistics is not None
     with warnings.catch_warnings():
@@ -659,26 +662,31 @@ def test_sigint_sigterm_close_with_summary(tmp_path, sig, mode):
     assert [int(m[3].position[0]) for m in indexed] == list(range(len(msgs)))
 
 
-def test_signal_during_bulk_write_is_deferred(tmp_path):
-    """SIGTERM arriving in the middle of a bulk write: the write completes, then SystemExit(143)."""
+def test_signal_during_bulk_write_is_a_stop_request(tmp_path):
+    """SIGTERM arriving in the middle of a bulk write: the write completes, the stop is requested,
+    and the forced exit would wait for a write in progress (a shielded section)."""
+    from manipulator_common.runtime import STOP
+
     old = signal.getsignal(signal.SIGTERM)
     path = tmp_path / "defer.mcap"
     rec = McapRecorder(path, chunk_size=2048)
     rec.add_topic("/a", "std_msgs/msg/Float64MultiArray")
+    shielded = []
 
     def items():
         for i in range(2000):
             if i == 1000:
                 signal.raise_signal(signal.SIGTERM)     # the handler runs now, inside write_many
+                shielded.append(STOP._shield)
             yield "/a", mr.encode_float64_array([i]), i, i, i
 
     try:
-        mr.install_signal_handlers((signal.SIGTERM,))
-        with pytest.raises(SystemExit) as exc:
-            rec.write_many(items())
-        assert exc.value.code == 143
+        signal.signal(signal.SIGTERM, STOP._handler)
+        rec.write_many(items())
+        assert STOP and STOP.signum == signal.SIGTERM and shielded == [1]
     finally:
         signal.signal(signal.SIGTERM, old)
+        STOP.reset()                                    # cancels the forced exit
     assert rec.counts["/a"] == 2000
     rec.close()
     msgs = list(read_messages(path, log_time_order=True))

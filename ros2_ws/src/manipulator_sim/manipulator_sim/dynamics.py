@@ -118,7 +118,7 @@ class ArmParams:
 
         A top-level ``arm:`` key is also accepted, so the same file can hold other sections.
         """
-        from .yaml_io import read_yaml
+        from manipulator_common.yaml_io import read_yaml
 
         data = read_yaml(path, f"arm_params_file '{path}'")
         if isinstance(data, dict) and "arm" in data:

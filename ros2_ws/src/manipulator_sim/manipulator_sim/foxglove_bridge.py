@@ -61,7 +61,7 @@ from collections import deque
 from queue import Empty, SimpleQueue
 
 from . import topics
-from .parameters import ConfigError, Param, ParameterTable
+from manipulator_common.parameters import ConfigError, Param, ParameterTable
 
 NODE_NAME = "foxglove_bridge"
 SUBPROTOCOL = "foxglove.sdk.v1"
@@ -267,8 +267,8 @@ def subscription_qos(publisher_qos, best_effort: bool = False, max_depth: int = 
 
 def message_definition(type_name: str) -> str:
     """The full ``ros2msg`` definition text of ``type_name`` as rosbag2 writes it
-    (:mod:`manipulator_sim.message_definitions`, the text MCAP recordings carry too)."""
-    from .message_definitions import message_definition as md
+    (:mod:`manipulator_common.message_definitions`, the text MCAP recordings carry too)."""
+    from manipulator_common.message_definitions import message_definition as md
 
     return md(type_name)
 

@@ -2,17 +2,17 @@
 
 :data:`PLANT_PARAMETERS` declares every parameter once (type, default, description, range, whether it
 may change while the node runs); :func:`parse_config` turns values into a :class:`PlantConfig`,
-raising :class:`~manipulator_sim.parameters.ConfigError` naming the first invalid parameter. No rclpy.
+raising :class:`~manipulator_common.parameters.ConfigError` naming the first invalid parameter. No rclpy.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
 from .dynamics import DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, ArmParams
-from .parameters import ConfigError, Param, ParameterTable
+from manipulator_common.parameters import ConfigError, Param, ParameterTable
 from .scenarios import Disturbance
 
 MODES = ("realtime", "lockstep")
@@ -71,64 +71,64 @@ PLANT_PARAMETERS = ParameterTable([
 ])
 
 
-@dataclass
-class PlantConfig:
-    mode: str
-    rate_hz: float
-    h: float
-    initial_state: np.ndarray
-    arm_params: ArmParams
-    arm: np.ndarray
-    torque_limit: float
-    disturbance: np.ndarray
-    disturbance_name: str
-    payload_scale: float
-    max_velocity: float
-    duration: float
-    n_steps: int            # 0 = unlimited
-    marker_rate_hz: float
-    marker_every: int       # steps between marker arrays (0 = off)
-    marker_path_length: int
-    frame_id: str
-    lockstep_resend_s: float
-    command_timeout_s: float
-    timing_period_s: float
-    diagnostics: bool
-    robot_description: bool
-    exit_on_done: bool
-    rt_priority: int
+class _Derived:
+    """What the plant computes from its parameters (validated when a configuration is built)."""
+
+    def __post_init__(self):
+        self.arm_params  # noqa: B018 - load and check the arm file and the payload scale now
+
+    @property
+    def h(self) -> float:
+        """The integration step (s)."""
+        return 1.0 / self.rate_hz
+
+    @cached_property
+    def initial_state(self) -> np.ndarray:
+        return np.concatenate([np.asarray(self.initial_position, dtype=np.float64), np.zeros(3)])
+
+    @cached_property
+    def arm_params(self) -> ArmParams:
+        arm = ArmParams.from_yaml(self.arm_params_file) if self.arm_params_file else ArmParams()
+        try:
+            return arm.with_payload_scale(self.payload_scale)
+        except ValueError as exc:
+            raise ConfigError("payload_scale", str(exc)) from None
+
+    @cached_property
+    def arm(self) -> np.ndarray:
+        return self.arm_params.as_array()
+
+    @cached_property
+    def disturbance_vector(self) -> np.ndarray:
+        return Disturbance.from_value(self.disturbance).as_array()
+
+    @property
+    def n_steps(self) -> int:
+        """Steps of an episode (0 = unlimited)."""
+        if self.duration <= 0:
+            return 0
+        return max(1, int(math.ceil(self.duration * self.rate_hz - 1e-9)))
+
+    @property
+    def marker_every(self) -> int:
+        """Steps between marker arrays (0 = off)."""
+        return max(1, int(round(self.rate_hz / self.marker_rate_hz))) if self.marker_rate_hz > 0 else 0
+
+
+#: The plant's configuration: one field per parameter of :data:`PLANT_PARAMETERS`, plus the values
+#: derived from them (``h``, ``initial_state``, ``arm_params``, ``arm``, ``disturbance_vector``,
+#: ``n_steps``, ``marker_every``).
+PlantConfig = PLANT_PARAMETERS.config_class("PlantConfig", base=_Derived)
 
 
 def parse_config(values: dict | None = None) -> PlantConfig:
-    """Validate parameter values (defaults for the missing ones) into a :class:`PlantConfig`; raises
-    :class:`ConfigError` naming the first invalid parameter."""
-    v = PLANT_PARAMETERS.validate(values)
-    arm_params = ArmParams.from_yaml(v["arm_params_file"]) if v["arm_params_file"] else ArmParams()
-    try:
-        arm_params = arm_params.with_payload_scale(v["payload_scale"])
-    except ValueError as exc:
-        raise ConfigError("payload_scale", str(exc)) from None
-    rate_hz, duration = v["rate_hz"], v["duration"]
-    n_steps = max(1, int(math.ceil(duration * rate_hz - 1e-9))) if duration > 0 else 0
-    marker_every = max(1, int(round(rate_hz / v["marker_rate_hz"]))) if v["marker_rate_hz"] > 0 else 0
-    return PlantConfig(
-        mode=v["mode"], rate_hz=rate_hz, h=1.0 / rate_hz,
-        initial_state=np.concatenate([np.asarray(v["initial_position"], dtype=np.float64), np.zeros(3)]),
-        arm_params=arm_params, arm=arm_params.as_array(), torque_limit=v["torque_limit"],
-        disturbance=Disturbance.from_value(v["disturbance"]).as_array(), disturbance_name=v["disturbance"],
-        payload_scale=v["payload_scale"], max_velocity=v["max_velocity"], duration=duration,
-        n_steps=n_steps, marker_rate_hz=v["marker_rate_hz"], marker_every=marker_every,
-        marker_path_length=v["marker_path_length"], frame_id=v["frame_id"],
-        lockstep_resend_s=v["lockstep_resend_s"], command_timeout_s=v["command_timeout_s"],
-        timing_period_s=v["timing_period_s"],
-        diagnostics=v["diagnostics"], robot_description=v["robot_description"],
-        exit_on_done=v["exit_on_done"], rt_priority=v["rt_priority"])
+    """The validated configuration; :class:`ConfigError` names the first invalid parameter."""
+    return PlantConfig.from_values(values)
 
 
 def with_changes(cfg: PlantConfig, changes: dict) -> PlantConfig:
-    """``cfg`` with run-time changes of the changeable parameters (already validated)."""
-    allowed = {p.name for p in PLANT_PARAMETERS if not p.read_only}
-    unknown = set(changes) - allowed
-    if unknown:
-        raise ConfigError(sorted(unknown)[0], "cannot change while the plant runs")
-    return replace(cfg, **changes)
+    """``cfg`` with run-time changes of the changeable parameters."""
+    fixed = sorted(n for n in changes if PLANT_PARAMETERS[n].read_only)
+    if fixed:
+        raise ConfigError(fixed[0], "cannot change while the plant runs")
+    return cfg.replace(**changes)

@@ -39,6 +39,7 @@ Exit codes: 0 on SIGINT/SIGTERM or at the end of ``duration`` (``exit_on_done``)
 from __future__ import annotations
 
 import array
+import enum
 import gc
 import sys
 import threading
@@ -47,26 +48,33 @@ import time
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
+from manipulator_common.runtime import guarded, run_node
 from manipulator_interfaces.msg import PlantTiming
 from manipulator_interfaces.srv import ResetArm
 
 from . import topics
-from .callbacks import guarded, init
 from .dynamics import plant_step
 from .lockstep import TAKEN, CommandMatcher, check_torques, read_stamped
-from .parameters import ConfigError
 from .plant_config import PLANT_PARAMETERS, PlantConfig, parse_config, with_changes
 from .realtime import DeadlineLoop, LoopStats
 
-# episode states
-RUNNING, WAITING, DONE, DIVERGED = "running", "waiting", "done", "diverged"
+
+class Episode(enum.StrEnum):
+    """The plant's episode state (its value is what /diagnostics shows)."""
+
+    RUNNING = "running"
+    WAITING = "waiting"   # no integration: before the first valid command, after a reset or a pause
+    DONE = "done"
+    DIVERGED = "diverged"
+
+
+RUNNING, WAITING, DONE, DIVERGED = Episode.RUNNING, Episode.WAITING, Episode.DONE, Episode.DIVERGED
 
 
 class PlantNode(Node):
@@ -79,7 +87,7 @@ class PlantNode(Node):
         self.cfg: PlantConfig = parse_config(values)
         cfg = self.cfg
         self.exit_code = 0
-        self.finished = False          # the main loop should end (exit_on_done, step-thread failure)
+        self.done = False              # the main loop should end (exit_on_done, step-thread failure)
         self._lock = threading.Lock()
         self._period_ns = int(round(1e9 / cfg.rate_hz))
         self._step_ns = 1e9 / cfg.rate_hz
@@ -99,7 +107,7 @@ class PlantNode(Node):
         self._last_command = None      # monotonic time of the last valid command (None: none yet)
         self._command_silent = False   # warned that commands stopped
         # warm the compiled step (loads numba's cache or compiles) before any timing matters
-        plant_step(self._x, self._tau_cmd, 0.0, cfg.h, cfg.arm, cfg.torque_limit, cfg.disturbance,
+        plant_step(self._x, self._tau_cmd, 0.0, cfg.h, cfg.arm, cfg.torque_limit, cfg.disturbance_vector,
                    cfg.max_velocity, self._x_next, self._tau_applied)
         self._tau_applied[:] = 0.0
 
@@ -142,7 +150,7 @@ class PlantNode(Node):
         if cfg.mode == "realtime":
             self._loop = DeadlineLoop(self._period_ns, self._tick, cfg.rt_priority,
                                       self.get_logger().info, self.get_logger().warning, self._loop_failed)
-        dist = "sin(100 t) on every joint for 2 <= t <= 6 s" if cfg.disturbance_name == "paper" else "none"
+        dist = "sin(100 t) on every joint for 2 <= t <= 6 s" if cfg.disturbance == "paper" else "none"
         self.get_logger().info(
             f"{cfg.mode} plant at {cfg.rate_hz:g} Hz (h = {cfg.h * 1e3:g} ms), q0 = {cfg.initial_state[:3].tolist()}, "
             f"masses = {list(cfg.arm_params.masses)}, lengths = {list(cfg.arm_params.lengths)}, "
@@ -157,7 +165,8 @@ class PlantNode(Node):
         if self._loop is not None:
             self._loop.start()
 
-    def stop(self) -> None:
+    def close(self) -> None:
+        """Stop the step thread (before the node is destroyed)."""
         if self._loop is not None:
             self._loop.stop()
 
@@ -166,7 +175,7 @@ class PlantNode(Node):
             return  # shutting down: the publishers' context is gone
         self.get_logger().error(f"step thread failed: {exc!r}")
         self.exit_code = 1
-        self.finished = True
+        self.done = True
 
     def _on_parameters(self, changes: dict):
         with self._lock:
@@ -219,7 +228,7 @@ class PlantNode(Node):
         cmd = self._tau_cmd
         cmd[0], cmd[1], cmd[2] = tau
         ok = plant_step(self._x, cmd, self._k * cfg.h, cfg.h, cfg.arm, cfg.torque_limit,
-                        cfg.disturbance, cfg.max_velocity, self._x_next, self._tau_applied)
+                        cfg.disturbance_vector, cfg.max_velocity, self._x_next, self._tau_applied)
         if not ok:
             self._diverged()
             return False
@@ -235,7 +244,7 @@ class PlantNode(Node):
             self.get_logger().info(f"episode finished: t = {self._k * cfg.h:g} s after {self._k} steps "
                                    f"(duration {cfg.duration:g} s); stepping stopped")
             if cfg.exit_on_done:
-                self.finished = True
+                self.done = True
             return False
         return True
 
@@ -252,7 +261,7 @@ class PlantNode(Node):
             f"start a new episode.")
         if cfg.exit_on_done:
             self.exit_code = 1
-            self.finished = True
+            self.done = True
 
     def _tick(self, now_ns: int) -> None:
         """One period of the realtime loop (step thread)."""
@@ -420,44 +429,16 @@ class PlantNode(Node):
 
 
 def main(args=None) -> int:
-    try:
-        stop = init(args)   # SIGINT/SIGTERM set a flag: the loop below ends between callbacks
-    except Exception as exc:  # noqa: BLE001 - e.g. malformed --ros-args
-        print(f"plant: cannot initialize ROS: {exc}\n(hint: parameter arrays need one element type, "
-              f"e.g. initial_position:=[0.0,-0.7,-1.0])", file=sys.stderr)
-        return 2
-    from rclpy.experimental import EventsExecutor
-
-    node = None
-    rc = 0
-    try:
+    def make_node():
         node = PlantNode()
         if node.cfg.mode == "realtime":
             sys.setswitchinterval(5e-4)  # bound the step thread's wait for the GIL
         gc.collect()
         gc.freeze()  # start-up objects out of the collector's way (shorter gen-2 pauses)
-        executor = EventsExecutor()
-        executor.add_node(node)
-        node.start()
-        while rclpy.ok() and not node.finished and not node.interrupted and not stop:
-            executor.spin_once(timeout_sec=0.1)
-        if node.finished and not node.interrupted and not stop:  # let the last messages reach their subscribers
-            end = time.monotonic() + 0.3
-            while time.monotonic() < end and rclpy.ok():
-                executor.spin_once(timeout_sec=0.05)
-        rc = node.exit_code
-    except ConfigError as exc:
-        print(f"plant: {exc}", file=sys.stderr)
-        rc = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        stop.ignore()
-        if node is not None:
-            node.stop()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return rc
+        return node
+
+    # drain: let the last messages reach their subscribers after the episode ended by itself
+    return run_node(make_node, prog="plant", args=args, drain_s=0.3)
 
 
 if __name__ == "__main__":

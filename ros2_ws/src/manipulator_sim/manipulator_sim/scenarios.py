@@ -28,7 +28,7 @@ import numpy as np
 
 from .dynamics import DEFAULT_DT, DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, ArmParams
 from .trajectories import Trajectory, load_trajectory
-from .yaml_io import parse_yaml
+from manipulator_common.yaml_io import parse_yaml
 
 
 def _number(v, what: str) -> float:

@@ -236,7 +236,7 @@ def load_trajectory(spec) -> Trajectory:
         return default_trajectory()
     if isinstance(spec, str) and spec in NAMED_TRAJECTORIES:
         return NAMED_TRAJECTORIES[spec]()
-    from .yaml_io import read_yaml
+    from manipulator_common.yaml_io import read_yaml
 
     data = read_yaml(spec, f"trajectory file '{spec}'",
                      missing=f"trajectory '{spec}' is neither a name ({', '.join(['default', *NAMED_TRAJECTORIES])}) "

@@ -27,7 +27,7 @@ import pytest
 
 from manipulator_sim import foxglove_bridge as fb
 from manipulator_sim import topics
-from manipulator_sim.parameters import ConfigError
+from manipulator_common.parameters import ConfigError
 
 SUBPROTOCOL = "foxglove.sdk.v1"
 OP_MESSAGE_DATA, OP_TIME = 1, 2

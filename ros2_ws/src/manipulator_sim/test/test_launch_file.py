@@ -45,9 +45,12 @@ def _console_scripts(pkg: str) -> dict:
 def test_workspace_executables_exist_and_are_installed(pkg, exe):
     from ament_index_python.packages import get_package_prefix
 
+    from manipulator_common.entry import EXECUTABLES
+
     scripts = _console_scripts(pkg)
     assert exe in scripts, f"{exe} is not a console script of {pkg}"
-    module = scripts[exe]
+    assert scripts[exe] == "manipulator_common.entry" and exe in EXECUTABLES
+    module = EXECUTABLES[exe]
     assert (SRC / pkg / (module.replace(".", "/") + ".py")).is_file(), module
     installed = Path(get_package_prefix(pkg)) / "lib" / pkg / exe
     assert installed.is_file(), f"{installed} missing: run 'make setup'"
@@ -138,9 +141,10 @@ def _declared_parameters(pkg, exe) -> set:
         from manipulator_sim.foxglove_bridge import PARAMETERS
 
         return set(PARAMETERS.names()) | {"use_sim_time"}
-    from manipulator_sim.parameters import ParameterTable
+    from manipulator_common.entry import EXECUTABLES
+    from manipulator_common.parameters import ParameterTable
 
-    module = __import__(_console_scripts(pkg)[exe], fromlist=["x"])
+    module = __import__(EXECUTABLES[exe], fromlist=["x"])
     # every node declares its parameters from ParameterTable(s) it names at module level
     names = set()
     for value in vars(module).values():

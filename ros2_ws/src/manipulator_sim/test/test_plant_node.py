@@ -26,7 +26,7 @@ from manipulator_sim.dynamics import ArmParams, ThreeLinkArm, plant_step  # noqa
 from manipulator_sim.markers import arm_markers, joint_positions  # noqa: E402
 from manipulator_sim.lockstep import (IGNORED, STALE, TAKEN, CommandMatcher, check_torques,  # noqa: E402
                                       read_stamped, step_stamp_ns)
-from manipulator_sim.parameters import ConfigError  # noqa: E402
+from manipulator_common.parameters import ConfigError  # noqa: E402
 from manipulator_sim.plant_config import PLANT_PARAMETERS, parse_config  # noqa: E402
 from manipulator_sim.scenarios import Disturbance  # noqa: E402
 
@@ -172,7 +172,7 @@ def test_parse_config_defaults_and_steps():
     assert cfg.initial_state.tolist() == [0.0, -0.7, -1.0, 0.0, 0.0, 0.0]
     assert cfg.marker_every == 33 and cfg.n_steps == 0
     cfg = parse_config({"duration": 10.0, "disturbance": "paper", "payload_scale": 1.1, "rate_hz": 500})
-    assert cfg.n_steps == 5000 and cfg.disturbance.tolist() == [1.0, 100.0, 2.0, 6.0]
+    assert cfg.n_steps == 5000 and cfg.disturbance_vector.tolist() == [1.0, 100.0, 2.0, 6.0]
     assert cfg.arm_params.masses[2] == pytest.approx(0.11)
 
 

@@ -1,79 +1,15 @@
-"""The search bounds of every controller: the one place where they are defined.
+"""The search bounds of every controller and the search space an optimizer sees.
 
-Each per-joint parameter of a controller has a :class:`Bound`: its lower and upper value, whether each
-end is *structural* (a sign or stability requirement, argued in ``docs/controllers.md``) or *arbitrary*
-(a scale this project chose), and the scale the optimizer searches it on (``linear``, or ``log`` for
-a gain that spans decades; a log-scaled bound needs ``lo > 0``). The same bound applies to the three
-joints; a bounds file (:func:`load_bounds`) overrides single parameters.
-
-:func:`search_space` turns a controller's bounds (with overrides) into a :class:`SearchSpace`: the
-``(dim, 2)`` box the optimizer searches, the maps between search coordinates and controller
-parameters (identity for linear entries, ``log10`` for log entries), the ``(dim, 2)`` mask of
-arbitrary ends, and :meth:`SearchSpace.bound_hits`, which counts the parameters of a tuned vector that
-sit within a fraction (0.1 %) of the range from an arbitrary end.
-
-Bounds file (YAML)::
+Each per-joint parameter has a :class:`Bound`: its ends, whether each end is *structural* (a sign
+or stability requirement) or *arbitrary* (a scale this project chose), and the scale searched
+(``linear``, or ``log`` for a gain that spans decades). The tables below are the one place where
+the bounds are defined (each :class:`~nn_pid_controller.controllers.ControllerSpec` carries its
+own); why each end is where it is: ``docs/controllers.md`` ("Search bounds"). A bounds file
+(:func:`load_bounds`) overrides single parameters::
 
     controller: nn_pipd          # optional; must match the tuned controller when given
     kd: [0.0, 2.0]               # one parameter, all joints
     joint2.kp1: [0.0, 5.0]       # one joint
-    # or all of these under a top-level 'bounds:' key
-
-An override keeps the kinds (structural / arbitrary) and the scale of the default entry.
-
-Why these values
-----------------
-
-The boxes are built so that they do not decide the result: every end is either *structural* -- a sign
-requirement, a stability requirement, or a normalization that excludes no controller -- or *arbitrary*
-and then far enough out that tuned runs do not sit on it (the target: at most 10 % of a controller's
-parameters within 0.1 % of an arbitrary end on every seed; ``cooa_study`` reports the count per run and
-``reproduce --widen-check`` re-tunes with every hit end doubled). The full argument and the exploration
-runs behind these numbers are in ``docs/controllers.md`` ("Search bounds").
-
-The sampled loop. Every controller sees e'' = -V with V held over h = 1 ms. For V = p e + d (e - e_prev)/h
-the characteristic polynomial is 2 z^3 + (a + b - 4) z^2 + (2 + a) z - b with a = p h^2, b = d h: stable
-only for d h < 2 (d < 2000) and for p h^2 < 0.686 (p < 6.86e5; no d stabilizes a larger p, computed
-from the Jury conditions; a filtered derivative only lowers that limit, an integral lowers it too). Those
-two ends are structural for the PID's p and d and for NN+PID's kp (its networks add bounded offsets and
-do not change the linear loop). Gains that span decades are searched on a log scale.
-
-PID baseline: p log [10, 6.9e5] (upper end: the stability limit), d log [1, 2000] (upper end: d h < 2),
-i log [1e-3, 1e7] (integral action from negligible to far beyond p d, where the loop is unstable anyway),
-i_clamp [0, 1e6] (0 = no integral action; 1e6 rad/s^2 is beyond any torque the arm can take).
-
-NN+PID: kp, ki, kd and n as the PID (kp log [10, 6.9e5] with the structural top, ki log [1e-3, 1e7], kd
-log [1, 1e4] -- the N/(s+N) filter admits more than 2/h -- n log [10, 1e4] rad/s: at n = 1e4, a =
-exp(-n h) = 4.5e-5 and the filter is gone). The network terms are bounded offsets |O3_i| <= sum_j |w_ij|:
-w in [-0.01, 0.01], v and vv in [-1, 1] (they only set how fast N1, N2 saturate H). Signs are free.
-
-NN-PIPD: the input gains kp1, kp2 [0, 200], ki [0, 200], kd [0, 10] (0 = path off: a sign end); each K
-enters only through the products K v of its two layer-1 weights (kp1 through v11 and v21, ki through
-v12 and v22, kp2 through v33 and v43, kd through v34 and v44), so v in [0, 1] is a normalization: any
-(K, v) with products up to K_hi has an equivalent point with max v <= 1, and the upper end 1 of v
-excludes no controller (structural); the limit that matters is K's upper end. The incremental output
-(98) is an integrator: without output feedback the loop has no s^3 term and is unstable for any gains;
-with beta = sum_j w_j vv_j4, T(k) = (1 + beta) T(k-1) + (feed-forward), beta = -1 is a positional PID and
--2(1 + s) < beta < 0 a stable output loop (z^2 - (1 + s + beta) z + s, s = the layer-2 self-recurrence
-vv_j3 >= 0). Hence vv_j4 in [-0.05, 0] with w in [0, 10]: beta in [-2, 0], both ends structural (0: an
-unstable integrator beyond; -0.05: the box's worst corner at beta = -2); vv_j3 in [0, 0.99], both ends
-structural (0: with beta down to -2 a negative s can be unstable; 0.99: the Jury limit s < 1). Layer-1
-self-recurrence v13..v24 [0, 0.5] (wider ranges put most of the box out of reach: the recurrence sits
-outside H) and the layer-2 -> layer-1 feedback v31..v42 [-0.06, 0.06] are arbitrary. Feed-forward
-weights vv and w: [0, 10], 0 structural (H is odd: fixing the signs removes duplicate optima and keeps
-every linearized path gain positive).
-
-ELNN-PID: kp log [1e-2, 1e5], ki log [1e-2, 1e7], kd log [1e-4, 1e3]; each enters only through the
-products with one column of v (kp through v11, v21, v31, ...), so v in [0, 1] is again a normalization
-(both ends structural) and so is the lower end of each K (a smaller product is reached with v < 1). The
-gain after H (slope 1/2, saturating at +/-1) is vv in [0, 30] (0 structural: signs) times w, and it
-also caps the output: |V_i| <= w_i sum_j vv_ij. The study's runs pressed both against 30 (joint 3 most),
-and runs with those ends doubled came level with or below the PID baseline, which had beaten the box,
-so w, the output's scale, is searched on a log scale over six decades, log [1e-3, 1e3] (both ends arbitrary;
-1e-3 is a path all but off). The context loops C1(k) = H(N1(k-1)) + (vc + diag p) C1(k-1) and
-C2(k) = vv O1(k-1) + (vvc + diag pp) C2(k-1) are stable over the whole box: |p|, |pp| <= 0.8 (both ends
-structural) and |vc|, |vvc| <= 0.06 (arbitrary: how the budget is split) put every Gershgorin disc
-within radius 0.98.
 """
 from __future__ import annotations
 
@@ -85,10 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from manipulator_sim.topics import JOINT_NAMES
-from manipulator_sim.yaml_io import read_yaml
+from manipulator_common.yaml_io import read_yaml
 
 from . import networks
-from .controllers import ControllerSpec, PID_PARAMS, get_spec
 
 STRUCTURAL = "structural"
 ARBITRARY = "arbitrary"
@@ -179,18 +114,19 @@ ELNN_PID_BOUNDS = {
     **{n: _b(1e-3, 1e3, A, A, "log") for n in ("w1", "w2", "w3")},  # the output scale: decades
 }
 
-DEFAULT_BOUNDS = {"pid": PID_BOUNDS, "nn_pipd": NN_PIPD_BOUNDS, "nn_pid": NN_PID_BOUNDS,
-                  "elnn_pid": ELNN_PID_BOUNDS}
 
-for _name, _table in DEFAULT_BOUNDS.items():  # every parameter has exactly one bound
-    _params = get_spec(_name).param_names
-    assert set(_table) == set(_params) and len(_table) == len(_params), _name
+def _spec(controller):
+    """A controller's spec from its name (or the spec itself)."""
+    if isinstance(controller, str):
+        from .controllers import get_spec  # the registry imports this module
+
+        return get_spec(controller)
+    return controller
 
 
 def default_bounds(controller) -> dict:
-    """``{parameter name: Bound}`` (per joint) of a controller."""
-    spec = controller if isinstance(controller, ControllerSpec) else get_spec(controller)
-    return dict(DEFAULT_BOUNDS[spec.name])
+    """``{parameter name: Bound}`` (per joint) of a controller (a name or its spec)."""
+    return dict(_spec(controller).bounds)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -270,7 +206,7 @@ class SearchSpace:
 
 def search_space(controller, overrides: dict | None = None) -> SearchSpace:
     """The search space of ``controller`` with ``overrides`` (``{name or jointN.name: (lo, hi)}``)."""
-    spec = controller if isinstance(controller, ControllerSpec) else get_spec(controller)
+    spec = _spec(controller)
     per = default_bounds(spec)
     full = [(j, n) for j in JOINT_NAMES for n in spec.param_names]
     entries = {f"{j}.{n}": per[n] for j, n in full}
@@ -320,7 +256,7 @@ def load_bounds(path, controller=None) -> dict:
     """Overrides ``{name: (lower, upper)}`` from a bounds file (see the module docstring). A
     ``controller:`` field in the file, or the ``controller`` argument (a name or a spec), validates the
     names; both given must agree. Every problem raises ``ValueError`` naming the file and the field."""
-    if isinstance(controller, ControllerSpec):
+    if controller is not None and not isinstance(controller, str):
         controller = controller.name
     src = f"bounds file '{path}'"
     data = read_yaml(path, src)
@@ -355,10 +291,11 @@ def load_bounds(path, controller=None) -> dict:
 
 
 def controller_search_space(controller, bounds_file: str = "") -> SearchSpace:
-    """The search space of a controller with the overrides of ``bounds_file`` ('' = none)."""
-    spec = controller if isinstance(controller, ControllerSpec) else get_spec(controller)
+    """The search space of a controller (a name or its spec) with the overrides of
+    ``bounds_file`` ('' = none)."""
+    spec = _spec(controller)
     return search_space(spec, load_bounds(bounds_file, spec) if bounds_file else None)
 
 
 __all__ = ["Bound", "SearchSpace", "search_space", "controller_search_space", "load_bounds",
-           "default_bounds", "DEFAULT_BOUNDS", "STRUCTURAL", "ARBITRARY", "HIT_TOLERANCE", "PID_PARAMS"]
+           "default_bounds", "STRUCTURAL", "ARBITRARY", "HIT_TOLERANCE"]

@@ -34,159 +34,17 @@ from __future__ import annotations
 import sys
 import time
 
-import numpy as np
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
 
+from manipulator_common.runtime import guarded, run_node
 from manipulator_sim import topics
-from manipulator_sim.dynamics import DEFAULT_TORQUE_LIMIT, ArmParams
-from manipulator_sim.parameters import ConfigError, Param, ParameterTable
-from manipulator_sim.trajectories import load_trajectory
+from manipulator_sim.lockstep import plain_command, stamped_command
 
-from .controllers import CONTROLLERS, DERIVATIVE_START, get_spec
-from .feedback import control_step
-from .gains import GAINS_PREFIX, default_gains_path, gains_parameter_names, load_gains
-
-
-def _trajectory_ok(spec: str) -> None:
-    load_trajectory(spec)
-
-
-def _arm_ok(path: str) -> None:
-    if path:
-        ArmParams.from_yaml(path)
-
-
-CONTROLLER_PARAMETERS = ParameterTable([
-    Param("controller", "string", "", "the controller: " + ", ".join(CONTROLLERS) + " ('' = the one "
-          "named in gains_file)", choices=("",) + tuple(CONTROLLERS)),
-    Param("gains_file", "string", "", "gains file (a ROS parameters file; '' = the package's "
-          "config/<controller>_default.yaml); gains.* parameters override it"),
-    Param("derivative_start", "string", "", "error history before the first step: first_error (no "
-          "derivative kick) or zero (the paper's zero initial conditions); '' = the gains file's, else "
-          "first_error", choices=("",) + DERIVATIVE_START),
-    Param("trajectory", "string", "default", "reference: a name (default, paper, smooth) or a YAML file",
-          check=_trajectory_ok),
-    Param("arm_params_file", "string", "", "the controller's NOMINAL model (feedback linearization); "
-          "'' = the defaults", check=_arm_ok),
-    Param("torque_limit", "double", DEFAULT_TORQUE_LIMIT, "commands are saturated at +/- this (N m)",
-          read_only=False, range=(0.0, float("inf")), exclusive_low=True),
-    Param("rate_hz", "double", 1000.0, "control rate (Hz): h = 1 / rate_hz", range=(0.0, 100000.0),
-          exclusive_low=True),
-    Param("state_timeout_s", "double", 1.0, "warn once when no joint state came for this long (the plant "
-          "stopped or went away); the controller keeps waiting", range=(0.0, float("inf")), exclusive_low=True),
-])
-
-
-def gains_table(spec, vector) -> ParameterTable:
-    """The ``gains.<joint>.<name>`` parameters of ``spec``, defaults from ``vector``, changeable."""
-    return ParameterTable(
-        Param(name, "double", float(v), f"{spec.name} ({spec.equations}): gain '{name.rsplit('.', 1)[1]}' of "
-              f"{name.split('.')[1]}", read_only=False)
-        for name, v in zip(gains_parameter_names(spec), vector))
-
-
-#: Longest gap between two answered states taken as the sample interval (periods); beyond it the
-#: plant paused or stopped, and the step uses this many periods.
-MAX_GAP_STEPS = 100
-
-
-class ControllerCore:
-    """Everything the node does per message, without rclpy (also used by tests)."""
-
-    def __init__(self, controller="", gains_file="", trajectory="default", arm_params_file="",
-                 torque_limit=DEFAULT_TORQUE_LIMIT, rate_hz=1000.0, derivative_start=""):
-        if controller:
-            get_spec(controller)
-        if not gains_file:
-            if not controller:
-                raise ConfigError("controller", "give 'controller' or 'gains_file'")
-            gains_file = str(default_gains_path(controller))
-        try:
-            g = load_gains(gains_file)
-        except ValueError as exc:
-            raise ConfigError("gains_file", str(exc)) from None
-        if controller and g.controller != controller:
-            raise ConfigError("controller", f"is '{controller}' but gains_file '{gains_file}' holds gains of "
-                                            f"'{g.controller}'")
-        self.spec = get_spec(g.controller)
-        self.gains_file = gains_file
-        self.vector = g.vector.copy()
-        self.params = self.spec.pack(self.vector)
-        self.derivative_start = derivative_start or g.derivative_start
-        self.trajectory = load_trajectory(trajectory)
-        self.arm_nominal = (ArmParams.from_yaml(arm_params_file) if arm_params_file else ArmParams()).as_array()
-        self.torque_limit = float(torque_limit)
-        self.h = 1.0 / float(rate_hz)
-        self.h_ns = int(round(1e9 / float(rate_hz)))
-        self.e, self.v, self.tau = np.zeros(3), np.zeros(3), np.zeros(3)
-        # compile / load the step now, not in the first message's callback
-        control_step(self.spec.cid, self.params, self.spec.init_state(self.derivative_start), np.zeros(3),
-                     np.zeros(3), np.zeros(3), np.zeros(3), self.h, self.arm_nominal, self.torque_limit,
-                     self.e, self.v, self.tau)
-        self.reset()
-
-    def set_gains(self, changes: dict) -> None:
-        """Apply ``{"gains.joint1.kp1": value, ...}`` from the next step on."""
-        names = gains_parameter_names(self.spec)
-        for name, value in changes.items():
-            self.vector[names.index(name)] = float(value)
-        self.params[:, : self.spec.n_params] = self.vector.reshape(3, self.spec.n_params)
-
-    def reset(self):
-        self.state = self.spec.init_state(self.derivative_start)
-        self.t0_ns = None
-        self.last_ns = None
-        self.last_k = None
-        self.steps = 0
-        self.missed = 0
-
-    def step(self, stamp_ns: int, q, qd):
-        """Returns (is_new_step, t, q_ref, qd_ref, qdd_ref). The results are in self.e/v/tau."""
-        if self.last_ns is not None and stamp_ns == self.last_ns:
-            return False, None, None, None, None
-        if self.last_ns is not None and stamp_ns < self.last_ns:
-            self.reset()
-        if self.t0_ns is None:
-            self.t0_ns = stamp_ns
-        self.last_ns = stamp_ns
-        k = int(round((stamp_ns - self.t0_ns) / self.h_ns))
-        t = k * self.h
-        n = 1 if self.last_k is None else min(max(k - self.last_k, 1), MAX_GAP_STEPS)
-        self.missed += n - 1
-        self.last_k = k
-        q_ref, qd_ref, qdd_ref = self.trajectory.at(t)
-        control_step(self.spec.cid, self.params, self.state, np.ascontiguousarray(q, dtype=np.float64),
-                     np.ascontiguousarray(qd, dtype=np.float64), q_ref, qdd_ref, n * self.h, self.arm_nominal,
-                     self.torque_limit, self.e, self.v, self.tau)
-        self.steps += 1
-        return True, t, q_ref, qd_ref, qdd_ref
-
-
-def order_joint_state(msg):
-    """(position, velocity) of a JointState in joint1..joint3 order, or None if it is malformed."""
-    if len(msg.position) != 3 or len(msg.velocity) != 3:
-        return None
-    if msg.name and list(msg.name) != list(topics.JOINT_NAMES):
-        try:
-            idx = [list(msg.name).index(n) for n in topics.JOINT_NAMES]
-        except ValueError:
-            return None
-        q, qd = np.array(msg.position)[idx], np.array(msg.velocity)[idx]
-    else:
-        q, qd = np.array(msg.position), np.array(msg.velocity)
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
-        return None
-    return q, qd
-
-
-import rclpy  # noqa: E402  (the core above imports without rclpy)
-from rclpy.executors import ExternalShutdownException  # noqa: E402
-from rclpy.node import Node  # noqa: E402
-from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-from std_msgs.msg import Float64MultiArray  # noqa: E402
-
-from manipulator_sim.callbacks import guarded, init  # noqa: E402
-from manipulator_sim.lockstep import plain_command, stamped_command  # noqa: E402
+from .core import CONTROLLER_PARAMETERS, ControllerCore, gains_table, order_joint_state
+from .gains import GAINS_PREFIX
 
 
 class ControllerNode(Node):
@@ -280,31 +138,9 @@ class ControllerNode(Node):
         self.pub_err.publish(err)
 
 
-def main(args=None):
-    stop = init(args)   # SIGINT/SIGTERM set a flag: the loop below ends between callbacks
-    # the EventsExecutor driven by a spin_once loop keeps up with 1 kHz (the default executor does not;
-    # see ../shared/notes/ros2-jazzy-from-pypi.md)
-    from rclpy.experimental import EventsExecutor
-
-    node = None
-    rc = 0
-    try:
-        node = ControllerNode()
-        executor = EventsExecutor()
-        executor.add_node(node)
-        while rclpy.ok() and not node.interrupted and not stop:
-            executor.spin_once(timeout_sec=0.1)
-    except ConfigError as exc:
-        print(f"controller: {exc}", file=sys.stderr)
-        rc = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        stop.ignore()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return rc
+def main(args=None) -> int:
+    # rclpy's EventsExecutor driven by spin_once keeps up with 1 kHz (the default executor does not)
+    return run_node(ControllerNode, prog="controller", args=args)
 
 
 if __name__ == "__main__":

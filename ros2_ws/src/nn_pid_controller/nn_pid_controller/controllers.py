@@ -1,33 +1,26 @@
-"""The controller registry: names, parameter vectors, state sizes, and the compiled step.
+"""The controller registry: each controller's lane step, parameters, state, bounds and display.
 
-Every controller acts per joint n = 1..3 with its own parameter set (``shared/notes/paper-notes.md``).
-A controller is described by a :class:`ControllerSpec`; its step is written once, for lane l of a lane
-of episodes (``networks`` module docstring, "Lanes"):
-
-    v = step_lane(p, s, l, e, h)    # p[i, l]: parameter i, s[i, l]: state entry i (updated in place)
-
-:func:`controller_lanes` dispatches on the integer id and loops that step over the lanes for all three
-joints; it is the only implementation: the batch engine calls it inside its compiled loop with lanes
-of W episodes, the controller node (through :func:`controller_step` and
-``feedback.control_step``) with a lane of one. Parameters and state travel as (3, P_MAX[, W]) and
-(3, S_MAX[, W]) float64 arrays (rows = joints; unused trailing entries are ignored), so one compiled
-kernel serves every controller.
-
-The flat parameter vector that COOA tunes is joint-major: ``[joint1 params..., joint2 ..., joint3 ...]``
-with names ``joint1.kp`` etc. (:meth:`ControllerSpec.full_names`). The search bounds of every
-controller are in :mod:`nn_pid_controller.bounds`.
+A controller acts per joint with its own parameter set (``shared/notes/paper-notes.md``). Its step
+is written once, for lane l of a lane of episodes, ``v = lane(p, s, l, e, h)`` (``p[i, l]``: parameter
+i, ``s[i, l]``: state entry i, updated in place); :func:`register` adds a :class:`ControllerSpec`,
+and :func:`kernel_dispatch` compiles the dispatch on the integer id that the batch engine and the
+node call (an unknown id gives NaN). Adding a controller: ``docs/controllers.md``.
 """
+
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+import dataclasses
+import types
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
 
-from . import networks
-
 from manipulator_sim.topics import JOINT_NAMES as JOINTS
+
+from . import bounds as B
+from . import networks
 
 # ----------------------------------------------------------------------------------------------
 # Baseline: PID on the feedback-linearized loop, as a practitioner would (control_toolbox style):
@@ -80,16 +73,21 @@ def pid_step(p, s, e, h):
 # Registry
 # ----------------------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ControllerSpec:
-    """A controller: its name, integer id, per-joint parameter names, state size."""
+    """A controller: its step, per-joint parameters and bounds, state size, and how it is shown."""
 
     name: str
-    cid: int
+    lane: Callable = field(repr=False)   # the numba lane step v = lane(p, s, l, e, h)
     param_names: tuple
-    n_state: int
-    equations: str
-    description: str
+    n_state: int                         # state entries per joint, the last one the started flag
+    bounds: Mapping = field(repr=False)  # {parameter name: nn_pid_controller.bounds.Bound}
+    display: str                         # the paper's name (tables, figures)
+    colour: str                          # matplotlib colour of its curves
+    order: int                           # position in tables and figures
+    equations: str = ""
+    description: str = ""
+    cid: int = -1                        # the dispatch id, set by register()
 
     @property
     def n_params(self) -> int:
@@ -112,11 +110,17 @@ class ControllerSpec:
         return out
 
     def init_state(self, derivative_start: str = DEFAULT_DERIVATIVE_START) -> np.ndarray:
-        """The (3, S_MAX) initial state: zeros (the networks start at rest), and the ``started`` flag
-        (the last state entry) 0 for ``first_error``, 1 for ``zero`` (see :data:`DERIVATIVE_START`)."""
+        """The (3, S_MAX) initial state: zeros, and the started flag (the last entry) 0 for
+        ``first_error``, 1 for ``zero`` (:data:`DERIVATIVE_START`)."""
         s = np.zeros((3, S_MAX))
-        s[:, self.n_state - 1] = 0.0 if check_derivative_start(derivative_start) == "first_error" else 1.0
+        started = 0.0 if check_derivative_start(derivative_start) == "first_error" else 1.0
+        s[:, self.n_state - 1] = started
         return s
+
+    def search_space(self, bounds_file: str = "") -> B.SearchSpace:
+        """Its search box, with the overrides of ``bounds_file`` ('' = none)."""
+        overrides = B.load_bounds(bounds_file, self) if bounds_file else None
+        return B.search_space(self, overrides)
 
 
 def check_vector(spec: ControllerSpec, x) -> np.ndarray:
@@ -136,22 +140,39 @@ def check_vector(spec: ControllerSpec, x) -> np.ndarray:
     return a
 
 
-CONTROLLERS = {
-    "pid": ControllerSpec("pid", 0, PID_PARAMS, PID_STATE, "eq. 88 (baseline)",
-                          "PID on the feedback-linearized loop with integral clamp (anti-windup)"),
-    "nn_pipd": ControllerSpec("nn_pipd", 1, networks.NN_PIPD_PARAMS,
-                              networks.NN_PIPD_STATE, "eqs. 89-98",
-                              "Neural controller like PIPD (recurrent 4-node layer, paired layer, incremental output)"),
-    "nn_pid": ControllerSpec("nn_pid", 2, networks.NN_PID_PARAMS,
-                             networks.NN_PID_STATE, "eqs. 99-112",
-                             "Neural network + PID with N/(s+N) filtered derivative"),
-    "elnn_pid": ControllerSpec("elnn_pid", 3, networks.ELNN_PID_PARAMS,
-                               networks.ELNN_PID_STATE, "eqs. 113-122",
-                               "Elman neural network like PID (context layers with self-feedback)"),
-}
+#: Every registered controller by name, in registration order (= dispatch id).
+CONTROLLERS: dict[str, ControllerSpec] = {}
 
-P_MAX = max(s.n_params for s in CONTROLLERS.values())
-S_MAX = max(s.n_state for s in CONTROLLERS.values())
+
+def register(spec: ControllerSpec) -> ControllerSpec:
+    """Add ``spec`` to the registry; returns it with its dispatch id. A controller registered after
+    the built-in ones (an extension) must fit their array sizes (:data:`P_MAX`, :data:`S_MAX`); the
+    engine and the node compile kernels for it on first use (:func:`kernel_dispatch`)."""
+    if spec.name in CONTROLLERS:
+        raise ValueError(f"controller '{spec.name}' is registered already")
+    if set(spec.bounds) != set(spec.param_names) or len(spec.bounds) != spec.n_params:
+        raise ValueError(f"controller '{spec.name}': bounds must name each parameter once "
+                         f"({', '.join(spec.param_names)})")
+    if spec.n_state < 1:
+        raise ValueError(f"controller '{spec.name}': needs a state entry for the started flag")
+    if "P_MAX" in globals() and (spec.n_params > P_MAX or spec.n_state > S_MAX):
+        raise ValueError(f"controller '{spec.name}': at most {P_MAX} parameters and {S_MAX} state "
+                         f"entries per joint after the built-in controllers are registered")
+    spec = _with_cid(spec, len(CONTROLLERS))
+    CONTROLLERS[spec.name] = spec
+    return spec
+
+
+def _with_cid(spec: ControllerSpec, cid: int) -> ControllerSpec:
+    return dataclasses.replace(spec, cid=cid)
+
+
+def unregister(name: str) -> None:
+    """Remove an extension (tests); the built-in controllers stay."""
+    spec = get_spec(name)
+    if spec.cid < N_BUILTIN:
+        raise ValueError(f"controller '{name}' is built in")
+    del CONTROLLERS[name]
 
 
 def get_spec(name: str) -> ControllerSpec:
@@ -162,39 +183,93 @@ def get_spec(name: str) -> ControllerSpec:
         raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLERS)})") from None
 
 
-@njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
-def controller_lanes(cid, params, state, e, h, v_out):
-    """V for all three joints of a lane of episodes of controller ``cid`` (0 pid, 1 nn_pipd,
-    2 nn_pid, 3 elnn_pid): ``params`` (3, P_MAX, W), ``state`` (3, S_MAX, W) (updated in place),
-    ``e`` and ``v_out`` (3, W). The dispatch is outside the loops; the loop over the W lanes is
-    innermost and calls the controller's ``*_lane`` step (vectorized by LLVM)."""
-    for j in range(3):
-        p = params[j]
-        s = state[j]
-        if cid == 0:
-            for l in range(e.shape[1]):
-                v_out[j, l] = pid_lane(p, s, l, e[j, l], h)
-        elif cid == 1:
-            for l in range(e.shape[1]):
-                v_out[j, l] = networks.nn_pipd_lane(p, s, l, e[j, l], h)
-        elif cid == 2:
-            for l in range(e.shape[1]):
-                v_out[j, l] = networks.nn_pid_lane(p, s, l, e[j, l], h)
-        else:
-            for l in range(e.shape[1]):
-                v_out[j, l] = networks.elnn_pid_lane(p, s, l, e[j, l], h)
+def in_order() -> list:
+    """The registered controllers in table order (:attr:`ControllerSpec.order`)."""
+    return sorted(CONTROLLERS.values(), key=lambda s: (s.order, s.cid))
+
+
+register(ControllerSpec(
+    "pid", pid_lane, PID_PARAMS, PID_STATE, B.PID_BOUNDS, display="PID", colour="tab:gray", order=4,
+    equations="eq. 88 (baseline)",
+    description="PID on the feedback-linearized loop with integral clamp (anti-windup)"))
+register(ControllerSpec(
+    "nn_pipd", networks.nn_pipd_lane, networks.NN_PIPD_PARAMS, networks.NN_PIPD_STATE,
+    B.NN_PIPD_BOUNDS, display="NN-PIPD", colour="tab:blue", order=1, equations="eqs. 89-98",
+    description="Neural controller like PIPD (recurrent 4-node layer, paired layer, "
+                "incremental output)"))
+register(ControllerSpec(
+    "nn_pid", networks.nn_pid_lane, networks.NN_PID_PARAMS, networks.NN_PID_STATE,
+    B.NN_PID_BOUNDS, display="NN+PID", colour="tab:orange", order=2, equations="eqs. 99-112",
+    description="Neural network + PID with N/(s+N) filtered derivative"))
+register(ControllerSpec(
+    "elnn_pid", networks.elnn_pid_lane, networks.ELNN_PID_PARAMS, networks.ELNN_PID_STATE,
+    B.ELNN_PID_BOUNDS, display="ELNN-PID", colour="tab:green", order=3,
+    equations="eqs. 113-122",
+    description="Elman neural network like PID (context layers with self-feedback)"))
+
+#: The built-in controllers (ids 0 .. N_BUILTIN - 1) and the array sizes every controller fits.
+N_BUILTIN = len(CONTROLLERS)
+P_MAX = max(s.n_params for s in CONTROLLERS.values())
+S_MAX = max(s.n_state for s in CONTROLLERS.values())
+
+
+# ----------------------------------------------------------------------------------------------
+# Dispatch
+# ----------------------------------------------------------------------------------------------
+
+def make_dispatch(specs) -> Callable:
+    """The compiled ``controller_lanes(cid, params, state, e, h, v_out)`` for ``specs``: V for all
+    three joints of a lane of W episodes of controller ``cid`` (``params`` (3, P_MAX, W), ``state``
+    (3, S_MAX, W), updated in place, ``e`` and ``v_out`` (3, W)); NaN for an id it does not know.
+    The loop over the lanes is innermost and calls the lane step, which LLVM vectorizes."""
+    lines = ["def controller_lanes(cid, params, state, e, h, v_out):",
+             "    for j in range(3):",
+             "        p = params[j]",
+             "        s = state[j]"]
+    for k, spec in enumerate(specs):
+        lines += [f"        {'if' if k == 0 else 'elif'} cid == {spec.cid}:",
+                  "            for l in range(e.shape[1]):",
+                  f"                v_out[j, l] = lane_{spec.cid}(p, s, l, e[j, l], h)"]
+    lines += ["        else:" if specs else "        if True:",
+              "            for l in range(e.shape[1]):",
+              "                v_out[j, l] = np.nan"]
+    namespace = {"np": np, **{f"lane_{spec.cid}": spec.lane for spec in specs}}
+    exec("\n".join(lines), namespace)  # noqa: S102 - source generated from the registry above
+    return njit(forceinline=True, error_model="numpy", fastmath={"contract"})(
+        namespace["controller_lanes"])
+
+
+#: The dispatch over the built-in controllers (what the cached kernels compile).
+controller_lanes = make_dispatch(list(CONTROLLERS.values()))
+
+
+def rebind(dispatcher, **names) -> Callable:
+    """A new compiled function with the source of ``dispatcher`` whose globals ``names`` are
+    replaced (same jit options, uncached): how a kernel is compiled for an extension's dispatch."""
+    py = dispatcher.py_func
+    fn = types.FunctionType(py.__code__, {**py.__globals__, **names}, py.__name__,
+                            py.__defaults__, py.__closure__)
+    fn.__qualname__ = py.__qualname__
+    options = {k: v for k, v in dispatcher.targetoptions.items() if k != "nopython"}
+    return njit(**options)(fn)
+
+
+def kernel_dispatch(spec: ControllerSpec):
+    """The dispatch a kernel for ``spec`` compiles: the built-in one, or for an extension one that
+    knows only it (the kernels are then compiled for it, uncached)."""
+    return controller_lanes if spec.cid < N_BUILTIN else make_dispatch([spec])
 
 
 @njit(cache=True, error_model="numpy")
 def controller_step(cid, params, state, e, h, v_out):
-    """V for all three joints of controller ``cid`` for one episode: :func:`controller_lanes` with a
-    lane of one. ``params`` (3, P_MAX) and ``state`` (3, S_MAX) contiguous (``state`` is updated in
-    place), ``e`` and ``v_out`` (3,)."""
+    """V for all three joints of a built-in controller ``cid`` for one episode:
+    :func:`controller_lanes` with a lane of one. ``params`` (3, P_MAX) and ``state`` (3, S_MAX)
+    contiguous (``state`` is updated in place), ``e`` and ``v_out`` (3,)."""
     el = np.empty((3, 1))
     vl = np.empty((3, 1))
     for j in range(3):
         el[j, 0] = e[j]
-    controller_lanes(cid, params.reshape((3, params.shape[1], 1)), state.reshape((3, state.shape[1], 1)),
-                     el, h, vl)
+    controller_lanes(cid, params.reshape((3, params.shape[1], 1)),
+                     state.reshape((3, state.shape[1], 1)), el, h, vl)
     for j in range(3):
         v_out[j] = vl[j, 0]

@@ -19,7 +19,9 @@ from numba import njit
 
 from manipulator_sim.dynamics import arm_tuple, mass_and_bias, saturate
 
-from .controllers import controller_lanes
+import functools
+
+from .controllers import N_BUILTIN, ControllerSpec, controller_lanes, kernel_dispatch, rebind
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
@@ -82,3 +84,13 @@ def control_step(cid, params, state, q, qd, q_ref, qdd_ref, h, arm_nominal, torq
         e_out[j] = e[j, 0]
         v_out[j] = v[j, 0]
         tau_out[j] = tau[j, 0]
+
+
+@functools.lru_cache(maxsize=None)
+def control_kernels(spec: ControllerSpec):
+    """``(control_step_lanes, control_step)`` for ``spec``: the cached kernels of the built-in
+    controllers, or kernels compiled for an extension's dispatch."""
+    if spec.cid < N_BUILTIN:
+        return control_step_lanes, control_step
+    lanes = rebind(control_step_lanes, controller_lanes=kernel_dispatch(spec))
+    return lanes, rebind(control_step, control_step_lanes=lanes)

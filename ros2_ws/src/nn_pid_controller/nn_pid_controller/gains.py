@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from manipulator_sim.topics import JOINT_NAMES
-from manipulator_sim.yaml_io import read_yaml
+from manipulator_common.yaml_io import read_yaml
 
 from .controllers import (DEFAULT_DERIVATIVE_START, DERIVATIVE_START, ControllerSpec, check_vector,
                           get_spec)

@@ -60,15 +60,8 @@ def test_log_scale_maps_and_counts_hits_in_search_coordinates():
         Bound(0.0, 1.0, scale="log")
     from dataclasses import replace
 
-    import nn_pid_controller.bounds as B
-
-    table = dict(B.DEFAULT_BOUNDS["pid"], p=b)
-    orig = B.DEFAULT_BOUNDS["pid"]
-    B.DEFAULT_BOUNDS["pid"] = table
-    try:
-        sp = search_space("pid")
-    finally:
-        B.DEFAULT_BOUNDS["pid"] = orig
+    pid = get_spec("pid")
+    sp = search_space(replace(pid, bounds=dict(pid.bounds, p=b)))
     i = list(sp.names).index("joint1.p")
     assert sp.log[i] and sp.search_bounds[i].tolist() == [0.0, 4.0]
     x = np.array([lo for lo in sp.lower])
@@ -85,15 +78,13 @@ def test_log_scale_maps_and_counts_hits_in_search_coordinates():
     assert replace(b, lo=2.0).lo == 2.0
 
 
-def test_bound_hits_kinds(monkeypatch):
-    import nn_pid_controller.bounds as B
+def test_bound_hits_kinds():
+    from dataclasses import replace
 
     # a table of its own (the machinery, not the package's values): lower 0 structural, upper arbitrary
-    monkeypatch.setitem(B.DEFAULT_BOUNDS, "pid", {"p": Bound(0.0, 2500.0, STRUCTURAL, ARBITRARY),
-                                                   "i": Bound(0.0, 5000.0, STRUCTURAL, ARBITRARY),
-                                                   "d": Bound(0.0, 200.0, STRUCTURAL, ARBITRARY),
-                                                   "i_clamp": Bound(0.0, 100.0, STRUCTURAL, ARBITRARY)})
-    sp = search_space("pid")
+    table = {"p": Bound(0.0, 2500.0, STRUCTURAL, ARBITRARY), "i": Bound(0.0, 5000.0, STRUCTURAL, ARBITRARY),
+             "d": Bound(0.0, 200.0, STRUCTURAL, ARBITRARY), "i_clamp": Bound(0.0, 100.0, STRUCTURAL, ARBITRARY)}
+    sp = search_space(replace(get_spec("pid"), bounds=table))
     x = np.array([0.0, 5000.0, 100.0, 50.0] * 3)
     hits = sp.bound_hits(x)
     assert hits["n_arbitrary"] == 3 and all(n.endswith(".i") for n in hits["arbitrary"])

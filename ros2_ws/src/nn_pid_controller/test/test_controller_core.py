@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nn_pid_controller.controller_node import MAX_GAP_STEPS, ControllerCore
+from nn_pid_controller.core import MAX_GAP_STEPS, ControllerCore
 from nn_pid_controller.gains import default_gains_path, gains_parameter_names, get_spec
 
 Q0, QD = np.array([0.1, -0.6, -0.9]), np.zeros(3)

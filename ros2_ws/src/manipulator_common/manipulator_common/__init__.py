@@ -1,0 +1,1 @@
+"""Node infrastructure shared by every package of the workspace (imports without rclpy)."""
