@@ -1,12 +1,13 @@
-"""The Foxglove WebSocket bridge (``ros2 run manipulator_sim foxglove_bridge``).
+"""The Foxglove WebSocket bridge (``ros2 run manipulator_foxglove foxglove_bridge``).
 
 A client written here speaks the Foxglove WebSocket protocol (``websockets``, subprotocol
-``foxglove.sdk.v1``: JSON control messages, binary messageData = opcode 1, u32 subscription id, u64 log
-time, payload; time = opcode 2, u64) to a bridge in front of a real lockstep plant and the pid
-controller, decodes the CDR it receives with mcap_ros2 from the advertised schema text (what the
-Foxglove app does) and with rclpy, and checks stamps, throttling, server time, the client count, bad
-frames and the exit on signals; a replayed headless recording reaches a client too. Pure helpers are
-tested against hand-computed values. Uses ROS_DOMAIN_ID from the environment, DDS on loopback.
+``foxglove.sdk.v1``: JSON control messages, binary messageData = opcode 1, u32 subscription id,
+u64 log time, payload; time = opcode 2, u64) to a bridge in front of a real lockstep plant and the
+pid controller, decodes the CDR it receives with mcap_ros2 from the advertised schema text (what
+the Foxglove app does) and with rclpy, and checks stamps, throttling, server time, the client
+count, bad frames and the exit on signals; a replayed headless recording reaches a client too.
+Pure helpers are tested against hand-computed values. Uses ROS_DOMAIN_ID from the environment,
+DDS on loopback.
 """
 from __future__ import annotations
 
@@ -25,9 +26,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from manipulator_sim import foxglove_bridge as fb
-from manipulator_sim import topics
 from manipulator_common.parameters import ConfigError
+from manipulator_foxglove.clients import ClientTracker, Listener
+from manipulator_foxglove.parameters import DEFAULT_TOPICS, PARAMETERS, parse_topic_spec
+from manipulator_foxglove.qos import MAX_QOS_DEPTH, MIN_QOS_DEPTH, subscription_qos
+from manipulator_foxglove.sdk import import_message_class, message_definition
+from manipulator_foxglove.throttle import Throttle
+from manipulator_foxglove.timebase import clock_ns_from_cdr
+from manipulator_sim import topics
 
 SUBPROTOCOL = "foxglove.sdk.v1"
 OP_MESSAGE_DATA, OP_TIME = 1, 2
@@ -38,7 +44,7 @@ OP_MESSAGE_DATA, OP_TIME = 1, 2
 # ----------------------------------------------------------------------------------------------
 
 def test_throttle_limits_the_rate_and_sends_the_last_held_message():
-    th = fb.Throttle(50.0)
+    th = Throttle(50.0)
     passed = []
     for k in range(2000):                       # 2 s of a 1 kHz stream
         now = k * 1e-3
@@ -57,7 +63,7 @@ def test_throttle_limits_the_rate_and_sends_the_last_held_message():
 
 
 def test_throttle_zero_rate_passes_everything():
-    th = fb.Throttle(0.0)
+    th = Throttle(0.0)
     assert all(th.offer(0.0, k) for k in range(100))
     assert th.due(0.0) is None
     th.set_rate(10.0)
@@ -65,102 +71,117 @@ def test_throttle_zero_rate_passes_everything():
 
 
 def test_clock_from_cdr():
+    from builtin_interfaces.msg import Time
     from rclpy.serialization import serialize_message
     from rosgraph_msgs.msg import Clock
-    from builtin_interfaces.msg import Time
 
     data = serialize_message(Clock(clock=Time(sec=12, nanosec=345)))
-    assert fb.clock_ns_from_cdr(data) == 12_000_000_345
+    assert clock_ns_from_cdr(data) == 12_000_000_345
     big_endian = b"\x00\x00\x00\x00" + struct.pack(">iI", 3, 7)     # CDR_BE, written by hand
-    assert fb.clock_ns_from_cdr(big_endian) == 3_000_000_007
+    assert clock_ns_from_cdr(big_endian) == 3_000_000_007
     for bad in (b"", b"\x00\x01\x00\x00\x01", b"\x07\x07\x00\x00" + bytes(8)):
         with pytest.raises(ValueError):
-            fb.clock_ns_from_cdr(bad)
+            clock_ns_from_cdr(bad)
 
 
 def _qos(rel, dur, depth=10):
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-    return QoSProfile(depth=depth, reliability=getattr(ReliabilityPolicy, rel), durability=getattr(DurabilityPolicy, dur))
+    return QoSProfile(depth=depth, reliability=getattr(ReliabilityPolicy, rel),
+                      durability=getattr(DurabilityPolicy, dur))
 
 
 def test_subscription_qos_follows_the_publishers():
-    from rclpy.qos import DurabilityPolicy as D, ReliabilityPolicy as R
+    from rclpy.qos import DurabilityPolicy as D
+    from rclpy.qos import ReliabilityPolicy as R
 
-    q, blind = fb.subscription_qos([])
+    q, blind = subscription_qos([])
     assert blind and q.reliability == R.RELIABLE and q.durability == D.VOLATILE
-    q, blind = fb.subscription_qos([], best_effort=True)
+    q, blind = subscription_qos([], best_effort=True)
     assert blind and q.reliability == R.BEST_EFFORT
-    q, blind = fb.subscription_qos([_qos("RELIABLE", "VOLATILE", 10), _qos("RELIABLE", "VOLATILE", 7)])
-    assert not blind and q.reliability == R.RELIABLE and q.durability == D.VOLATILE and q.depth == 17
-    q, _ = fb.subscription_qos([_qos("RELIABLE", "VOLATILE"), _qos("BEST_EFFORT", "VOLATILE")])
-    assert q.reliability == R.BEST_EFFORT                   # a reliable reader would miss the best-effort one
-    q, _ = fb.subscription_qos([_qos("RELIABLE", "VOLATILE", 1000)], best_effort=True)
-    assert q.reliability == R.BEST_EFFORT and q.depth == fb.MAX_QOS_DEPTH
-    q, _ = fb.subscription_qos([_qos("RELIABLE", "TRANSIENT_LOCAL", 1)], best_effort=True)
+    q, blind = subscription_qos([_qos("RELIABLE", "VOLATILE", 10),
+                                 _qos("RELIABLE", "VOLATILE", 7)])
+    assert not blind and q.reliability == R.RELIABLE and q.durability == D.VOLATILE
+    assert q.depth == 17
+    q, _ = subscription_qos([_qos("RELIABLE", "VOLATILE"), _qos("BEST_EFFORT", "VOLATILE")])
+    assert q.reliability == R.BEST_EFFORT   # a reliable reader would miss the best-effort one
+    q, _ = subscription_qos([_qos("RELIABLE", "VOLATILE", 1000)], best_effort=True)
+    assert q.reliability == R.BEST_EFFORT and q.depth == MAX_QOS_DEPTH
+    q, _ = subscription_qos([_qos("RELIABLE", "TRANSIENT_LOCAL", 1)], best_effort=True)
     assert q.durability == D.TRANSIENT_LOCAL and q.reliability == R.RELIABLE and q.depth == 1
-    q, _ = fb.subscription_qos([_qos("RELIABLE", "TRANSIENT_LOCAL", 1), _qos("RELIABLE", "VOLATILE", 1)])
-    assert q.durability == D.VOLATILE and q.depth == fb.MIN_QOS_DEPTH
+    q, _ = subscription_qos([_qos("RELIABLE", "TRANSIENT_LOCAL", 1),
+                             _qos("RELIABLE", "VOLATILE", 1)])
+    assert q.durability == D.VOLATILE and q.depth == MIN_QOS_DEPTH
 
 
 def test_topic_specs():
-    assert fb.parse_topic_spec("joint_states") == ("/joint_states", "sensor_msgs/msg/JointState")
-    assert fb.parse_topic_spec("/pid/train_ic1/joint_states") == ("/pid/train_ic1/joint_states", None)
-    assert fb.parse_topic_spec("/x:std_msgs/String") == ("/x", "std_msgs/msg/String")
-    assert fb.parse_topic_spec("/y:geometry_msgs/msg/Point") == ("/y", "geometry_msgs/msg/Point")
+    assert parse_topic_spec("joint_states") == ("/joint_states", "sensor_msgs/msg/JointState")
+    assert parse_topic_spec("/pid/train_ic1/joint_states") == ("/pid/train_ic1/joint_states", None)
+    assert parse_topic_spec("/x:std_msgs/String") == ("/x", "std_msgs/msg/String")
+    assert parse_topic_spec("/y:geometry_msgs/msg/Point") == ("/y", "geometry_msgs/msg/Point")
     for bad in ("", "bad name", "/a//b", "/a/", "/a:notatype", "/a:std_msgs/msg/9x"):
         with pytest.raises(ValueError):
-            fb.parse_topic_spec(bad)
+            parse_topic_spec(bad)
 
 
-@pytest.mark.parametrize("name,value", [("port", 70000), ("port", -1), ("host", ""), ("host", "a b"),
-                                        ("max_rate_hz", -1.0), ("time_source", "gps"), ("exclude", ["("]),
+@pytest.mark.parametrize("name,value", [("port", 70000), ("port", -1), ("host", ""),
+                                        ("host", "a b"), ("max_rate_hz", -1.0),
+                                        ("time_source", "gps"), ("exclude", ["("]),
                                         ("topics", ["bad name"]), ("sampled_topics", ["[x"]),
                                         ("discovery_period_s", 0.0)])
 def test_invalid_parameters_are_refused_naming_them(name, value):
     with pytest.raises(ConfigError) as exc:
-        fb.PARAMETERS.validate({name: value})
+        PARAMETERS.validate({name: value})
     assert exc.value.param == name and name in str(exc.value)
 
 
 def test_defaults():
-    v = fb.PARAMETERS.validate({})
+    v = PARAMETERS.validate({})
     assert v["host"] == "127.0.0.1" and v["port"] == 8765 and v["max_rate_hz"] == 50.0
-    assert set(v["topics"]) == {topics.JOINT_STATES, topics.JOINT_TORQUES, topics.JOINT_TORQUES_STAMPED,
-                                topics.REFERENCE, topics.TRACKING_ERROR, topics.ARM_MARKERS, topics.PLANT_TIMING,
+    assert set(v["topics"]) == {topics.JOINT_STATES, topics.JOINT_TORQUES,
+                                topics.JOINT_TORQUES_STAMPED, topics.REFERENCE,
+                                topics.TRACKING_ERROR, topics.ARM_MARKERS, topics.PLANT_TIMING,
                                 topics.TUNING_PROGRESS, topics.ROBOT_DESCRIPTION}
     be = [re.compile(r) for r in v["sampled_topics"]]
     for t in (*topics.EPISODE_TOPICS, "/pid/train_ic1/joint_states", topics.CLOCK):
         assert any(r.search(t) for r in be), t
-    for t in (topics.ROBOT_DESCRIPTION, topics.ARM_MARKERS, topics.TUNING_PROGRESS, "/joint_states_x"):
+    for t in (topics.ROBOT_DESCRIPTION, topics.ARM_MARKERS, topics.TUNING_PROGRESS,
+              "/joint_states_x"):
         assert not any(r.search(t) for r in be), t
 
 
-def test_count_connected_clients_counts_accepted_connections():
-    srv = socket.socket()
-    srv.bind(("127.0.0.1", 0))
-    srv.listen(8)
-    port = srv.getsockname()[1]
-    clients, accepted = [], []
-    try:
-        assert fb.count_connected_clients(port) == 0
-        for _ in range(3):
-            c = socket.create_connection(("127.0.0.1", port))
-            clients.append(c)
-            accepted.append(srv.accept()[0])
-        assert fb.count_connected_clients(port) == 3
-        accepted.pop().close()
-        clients.pop().close()
-        assert fb.count_connected_clients(port) == 2
-    finally:
-        for s in clients + accepted + [srv]:
-            s.close()
+class _Id:
+    def __init__(self, id_):
+        self.id = id_
+
+
+def test_client_tracker_counts_the_clients_that_subscribe():
+    """The SDK's listener callbacks (as its threads call them) become events; the tracker counts
+    the clients with at least one subscription (the SDK calls on_unsubscribe for each of them
+    when a client disconnects).
+    """
+    listener, tracker = Listener(), ClientTracker()
+    for client, channel in ((1, 10), (1, 11), (2, 10), (3, 12)):
+        listener.on_subscribe(_Id(client), _Id(channel))
+    for kind, client, _channel in listener.drain():
+        assert kind == "subscribe"
+        tracker.subscribed(client)
+    assert tracker.count == 3 and tracker.subscriptions() == 4
+    assert list(listener.drain()) == []
+    for client, channel in ((1, 10), (3, 12)):       # client 1 leaves one channel, client 3 all
+        listener.on_unsubscribe(_Id(client), _Id(channel))
+    for _kind, client, _channel in listener.drain():
+        tracker.unsubscribed(client)
+    assert tracker.count == 2
+    for client, channel in ((1, 11), (2, 10), (2, 99)):   # both disconnect; 99: a stray event
+        tracker.unsubscribed(client)
+    assert tracker.count == 0 and tracker.subscriptions() == 0
 
 
 def test_message_definition_is_the_installed_msg_text_with_dependencies():
     from ament_index_python.packages import get_package_share_directory
 
-    text = fb.message_definition("sensor_msgs/msg/JointState")
+    text = message_definition("sensor_msgs/msg/JointState")
     own = (Path(get_package_share_directory("sensor_msgs")) / "msg" / "JointState.msg").read_text()
     header = (Path(get_package_share_directory("std_msgs")) / "msg" / "Header.msg").read_text()
     assert text.startswith(own)
@@ -189,8 +210,8 @@ class Proc:
         self.out = Path(log_dir) / f"{name}.out"
         self.err = Path(log_dir) / f"{name}.err"
         self._files = [open(self.out, "w"), open(self.err, "w")]
-        self.proc = subprocess.Popen([ros2, "run", *argv], stdout=self._files[0], stderr=self._files[1],
-                                     start_new_session=True)
+        self.proc = subprocess.Popen([ros2, "run", *argv], stdout=self._files[0],
+                                     stderr=self._files[1], start_new_session=True)
 
     def text(self) -> str:
         return self.out.read_text() + self.err.read_text()
@@ -216,7 +237,7 @@ class Proc:
 
 
 def start_bridge(log_dir, name="bridge", **params):
-    args = ["manipulator_sim", "foxglove_bridge", "--ros-args", "-p", "port:=0"]
+    args = ["manipulator_foxglove", "foxglove_bridge", "--ros-args", "-p", "port:=0"]
     for k, v in params.items():
         args += ["-p", f"{k}:={v}"]
     p = Proc(log_dir, name, args)
@@ -277,8 +298,10 @@ class FoxgloveClient:
     def _resubscribe_if_raced(self, message: str) -> None:
         """foxglove-sdk (0.30.3, and its main branch) sends a channel's advertise message before it
         enters the channel in the client's table (``ConnectedClient::advertise_channels``), so a
-        subscribe sent at once can be refused with "Unknown channel ID: N" although N is advertised.
-        A client that still holds N as advertised asks again, with the same subscription id."""
+        subscribe sent at once can be refused with "Unknown channel ID: N" although N is
+        advertised. A client that still holds N as advertised asks again, with the same
+        subscription id.
+        """
         m = re.fullmatch(r"Unknown channel ID: (\d+)", message)
         if m is None:
             return
@@ -313,7 +336,8 @@ class FoxgloveClient:
         return True
 
     def _send_subscribe(self, sid: int, cid: int) -> None:
-        self.ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": sid, "channelId": cid}]}))
+        self.ws.send(json.dumps({"op": "subscribe",
+                                 "subscriptions": [{"id": sid, "channelId": cid}]}))
 
     def subscribe(self, topic: str) -> int:
         sid = self._next_sub
@@ -334,12 +358,15 @@ class FoxgloveClient:
 
 
 def decoder_from_advertisement(channel: dict):
-    """A CDR decoder built only from the advertised schema text (mcap_ros2, as the Foxglove app does)."""
+    """A CDR decoder built only from the advertised schema text (mcap_ros2, as the Foxglove app
+    does).
+    """
     from mcap.records import Schema
     from mcap_ros2.decoder import DecoderFactory
 
     assert channel["encoding"] == "cdr" and channel["schemaEncoding"] == "ros2msg"
-    schema = Schema(id=1, name=channel["schemaName"], encoding="ros2msg", data=channel["schema"].encode())
+    schema = Schema(id=1, name=channel["schemaName"], encoding="ros2msg",
+                    data=channel["schema"].encode())
     return DecoderFactory().decoder_for("cdr", schema)
 
 
@@ -369,10 +396,11 @@ def graph(tmp_path_factory):
     procs = {}
     try:
         procs["bridge"] = start_bridge(logs)
-        procs["plant"] = Proc(logs, "plant", ["manipulator_sim", "plant", "--ros-args", "-p", "mode:=lockstep",
-                                              "-p", "marker_rate_hz:=30.0"])
-        procs["controller"] = Proc(logs, "controller", ["nn_pid_controller", "controller", "--ros-args",
-                                                        "-p", "use_sim_time:=true", "-p", "controller:=pid"])
+        procs["plant"] = Proc(logs, "plant", ["manipulator_sim", "plant", "--ros-args", "-p",
+                                              "mode:=lockstep", "-p", "marker_rate_hz:=30.0"])
+        procs["controller"] = Proc(logs, "controller", ["nn_pid_controller", "controller",
+                                                        "--ros-args", "-p", "use_sim_time:=true",
+                                                        "-p", "controller:=pid"])
         procs["logs"] = logs
         _RUNNING.extend([procs["bridge"], procs["plant"], procs["controller"]])
         yield procs
@@ -387,14 +415,15 @@ def test_server_info_and_advertised_channels(graph):
     try:
         assert c.ws.subprotocol == SUBPROTOCOL
         assert c.until(lambda: c.server_info is not None, 10)
-        assert "time" in c.server_info["capabilities"] and c.server_info["name"] == "manipulator_sim"
-        expected = set(fb.DEFAULT_TOPICS)
+        assert "time" in c.server_info["capabilities"]
+        assert c.server_info["name"] == "manipulator_sim"
+        expected = set(DEFAULT_TOPICS)
         assert c.until(lambda: expected <= set(c.channels), 10), sorted(c.channels)
         for t in expected:
             ch = c.channels[t]
             assert ch["schemaName"] == topics.TYPES[t]
             assert ch["encoding"] == "cdr" and ch["schemaEncoding"] == "ros2msg"
-            assert ch["schema"] == fb.message_definition(topics.TYPES[t])
+            assert ch["schema"] == message_definition(topics.TYPES[t])
             assert decoder_from_advertisement(ch) is not None   # the text parses as ros2msg
         # discovery: topics of the graph that are not in the list show up as well
         assert c.until(lambda: topics.CLOCK in c.channels, 90), sorted(c.channels)
@@ -420,7 +449,8 @@ def test_joint_states_through_the_bridge(graph):
         decode = decoder_from_advertisement(c.channels[topics.JOINT_STATES])
         c.subscribe(topics.JOINT_STATES)
         # the controller may need a while the first time (numba compiles its kernels)
-        assert c.until(lambda: len(c.received(topics.JOINT_STATES)) >= 1, 120), graph["controller"].text()[-2000:]
+        assert c.until(lambda: len(c.received(topics.JOINT_STATES)) >= 1, 120), \
+            graph["controller"].text()[-2000:]
         # from the first step on (before it, the plant resends step 0 until the controller answers)
         decoded, seen = [], [0]
 
@@ -445,11 +475,13 @@ def test_joint_states_through_the_bridge(graph):
             logs.append(log_time)
         stamps = np.array(stamps)
         d = np.diff(stamps)
-        # stamps increase; an equal one can only be the plant's resend of a step that waited too long
+        # stamps increase; an equal one can only be the plant's resend of a step that waited too
+        # long
         assert np.all(d >= 0) and np.sum(d > 0) >= 100 and np.sum(d == 0) <= len(d) // 10, d
         assert np.all(stamps % 1_000_000 == 0), "lockstep stamps are multiples of h = 1 ms"
-        # the log time is the simulated time (/clock), not the wall clock, and follows the stamps (the
-        # first few may come before the bridge has the first /clock after a long wait for the controller)
+        # the log time is the simulated time (/clock), not the wall clock, and follows the stamps
+        # (the first few may come before the bridge has the first /clock after a long wait for the
+        # controller)
         logs = np.array(logs)[5:]
         assert np.all(np.diff(logs) >= 0)
         assert logs.max() < 10 ** 13 and np.all(np.abs(logs - stamps[5:]) <= 50_000_000)
@@ -458,7 +490,8 @@ def test_joint_states_through_the_bridge(graph):
         # throttled to max_rate_hz (50) per topic, over wall time
         wall = got[-1][3] - got[0][3]
         assert (len(got) - 1) / wall <= 50 * 1.15 + 2, f"{len(got)} messages in {wall:.2f} s"
-        # the plant runs faster than 50 steps per wall second: messages were held back, not queued up
+        # the plant runs faster than 50 steps per wall second: messages were held back, not queued
+        # up
         assert np.median(d) >= 2_000_000 or (len(got) - 1) / wall >= 40
     finally:
         c.close()
@@ -479,7 +512,8 @@ class _RosProbe:
         rclpy.init(context=self.ctx, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node("foxglove_test_probe", context=self.ctx)
         self.counts, self.diags = [], []
-        self.node.create_subscription(UInt32, "/foxglove_bridge/client_count", lambda m: self.counts.append(m.data),
+        self.node.create_subscription(UInt32, "/foxglove_bridge/client_count",
+                                      lambda m: self.counts.append(m.data),
                                       QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                                  durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._diag, 10)
@@ -511,10 +545,15 @@ def test_client_count_is_reported(graph):
     try:
         assert probe.until(lambda: probe.counts and probe.counts[-1] == 0, 15), probe.counts
         clients = [FoxgloveClient(graph["bridge"].port) for _ in range(2)]
+        for c in clients:   # counted: clients that subscribe to a channel (the SDK's callbacks)
+            assert c.until(lambda: topics.PLANT_TIMING in c.channels, 10)
+            c.subscribe(topics.PLANT_TIMING)
+            c.poll(0.3)     # a subscribe refused by the SDK's advertise race is sent again
         assert probe.until(lambda: probe.counts[-1] == 2, 10), probe.counts
         assert probe.until(lambda: probe.diags and probe.diags[-1]["clients"] == "2", 5)
         d = probe.diags[-1]
-        assert d["url"] == f"ws://127.0.0.1:{graph['bridge'].port}" and d["subprotocol"] == SUBPROTOCOL
+        assert d["url"] == f"ws://127.0.0.1:{graph['bridge'].port}"
+        assert d["subprotocol"] == SUBPROTOCOL
         clients.pop().close()
         assert probe.until(lambda: probe.counts[-1] == 1, 10), probe.counts
         clients.pop().close()
@@ -527,14 +566,16 @@ def test_client_count_is_reported(graph):
 
 
 def test_robot_description_reaches_every_client_once_published(graph):
-    """Published once, transient local (as the plant will): a client that subscribes later gets it too."""
+    """Published once, transient local (as the plant will): a client that subscribes later gets
+    it too.
+    """
     from manipulator_sim import urdf
 
     probe = _RosProbe()
     clients = []
     try:
-        pub = probe.node.create_publisher(type(urdf.robot_description_message()), topics.ROBOT_DESCRIPTION,
-                                          urdf.robot_description_qos())
+        pub = probe.node.create_publisher(type(urdf.robot_description_message()),
+                                          topics.ROBOT_DESCRIPTION, urdf.robot_description_qos())
         pub.publish(urdf.robot_description_message())
         probe.until(lambda: False, 0.5)
         for _ in range(2):   # one after the other: the second subscribes after the first got it
@@ -543,7 +584,8 @@ def test_robot_description_reaches_every_client_once_published(graph):
             assert c.until(lambda: topics.ROBOT_DESCRIPTION in c.channels, 10)
             decode = decoder_from_advertisement(c.channels[topics.ROBOT_DESCRIPTION])
             c.subscribe(topics.ROBOT_DESCRIPTION)
-            assert c.until(lambda: len(c.received(topics.ROBOT_DESCRIPTION)) >= 1, 15), graph["bridge"].text()[-1500:]
+            assert c.until(lambda: len(c.received(topics.ROBOT_DESCRIPTION)) >= 1, 15), \
+                graph["bridge"].text()[-1500:]
             assert decode(c.received(topics.ROBOT_DESCRIPTION)[0][1]).data == urdf.urdf_xml()
         probe.node.destroy_publisher(pub)
     finally:
@@ -562,8 +604,10 @@ def test_bad_client_frames_leave_the_bridge_running(graph):
         bad = FoxgloveClient(port)
         rng = np.random.default_rng(7)
         frames = ["garbage{", "{}", json.dumps({"op": "noSuchOp"}), "[1, 2, 3]", "null",
-                  json.dumps({"op": "subscribe", "subscriptions": [{"id": 1, "channelId": 987654}]}),
-                  json.dumps({"op": "subscribe", "subscriptions": [{"id": "x", "channelId": None}]}),
+                  json.dumps({"op": "subscribe",
+                              "subscriptions": [{"id": 1, "channelId": 987654}]}),
+                  json.dumps({"op": "subscribe",
+                              "subscriptions": [{"id": "x", "channelId": None}]}),
                   json.dumps({"op": "unsubscribe", "subscriptionIds": [424242]}),
                   json.dumps({"op": "subscribe"}),
                   rng.integers(0, 256, 1000, dtype=np.uint8).tobytes(),
@@ -572,7 +616,8 @@ def test_bad_client_frames_leave_the_bridge_running(graph):
         for f in frames:
             bad.ws.send(f)
         t0 = time.monotonic()
-        assert bad.until(lambda: len(bad.status) >= 3, 5), "the server answers bad frames with status messages"
+        assert bad.until(lambda: len(bad.status) >= 3, 5), \
+            "the server answers bad frames with status messages"
         bad.close()
         print(f"bad frames answered and closed in {time.monotonic() - t0:.2f} s")
         # not a WebSocket at all, and a handshake with a wrong subprotocol
@@ -584,7 +629,8 @@ def test_bad_client_frames_leave_the_bridge_running(graph):
                 pass
         with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
             s.sendall(b"GET / HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                      b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+                      b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                      b"Sec-WebSocket-Version: 13\r\n"
                       b"Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n\r\n")
             assert s.recv(1024).startswith(b"HTTP/1.1 400")
         assert graph["bridge"].alive()
@@ -592,7 +638,8 @@ def test_bad_client_frames_leave_the_bridge_running(graph):
         n = len(good.received(topics.JOINT_STATES))
         assert good.until(lambda: len(good.received(topics.JOINT_STATES)) >= n + 10, 30)
         fresh = FoxgloveClient(port)
-        assert fresh.until(lambda: fresh.server_info is not None and topics.JOINT_STATES in fresh.channels, 10)
+        assert fresh.until(lambda: fresh.server_info is not None
+                           and topics.JOINT_STATES in fresh.channels, 10)
         fresh.close()
     finally:
         good.close()
@@ -619,7 +666,8 @@ def test_bridge_exits_cleanly_on_sigterm(graph):
 
 def test_invalid_parameter_and_busy_port_exit_2_with_one_line(tmp_path):
     _env()
-    p = Proc(tmp_path, "bad", ["manipulator_sim", "foxglove_bridge", "--ros-args", "-p", "max_rate_hz:=-5.0"])
+    p = Proc(tmp_path, "bad", ["manipulator_foxglove", "foxglove_bridge", "--ros-args", "-p",
+                               "max_rate_hz:=-5.0"])
     assert p.proc.wait(30) == 2
     err = p.err.read_text()
     assert "max_rate_hz" in err and "Traceback" not in err
@@ -628,7 +676,7 @@ def test_invalid_parameter_and_busy_port_exit_2_with_one_line(tmp_path):
     busy.bind(("127.0.0.1", 0))
     busy.listen(1)
     try:
-        p = Proc(tmp_path, "busy", ["manipulator_sim", "foxglove_bridge", "--ros-args", "-p",
+        p = Proc(tmp_path, "busy", ["manipulator_foxglove", "foxglove_bridge", "--ros-args", "-p",
                                     f"port:={busy.getsockname()[1]}"])
         assert p.proc.wait(30) == 2
         err = p.err.read_text()
@@ -651,7 +699,7 @@ def test_replay_of_a_headless_recording_reaches_a_client(tmp_path):
 
     _env()
     stop_graph()                                      # only the replay on the domain (its /clock)
-    n = 3000                                          # 3 s at 1 kHz, as evaluate -p record:= writes it
+    n = 3000                           # 3 s at 1 kHz, as evaluate -p record:= writes it
     t = np.arange(n) * 1e-3
     q = np.stack([0.3 * np.sin(2 * np.pi * t / 3 + j) for j in range(3)], axis=1)
     qd = np.gradient(q, t, axis=0)
@@ -668,10 +716,12 @@ def test_replay_of_a_headless_recording_reaches_a_client(tmp_path):
     try:
         replay = Proc(tmp_path, "replay", ["manipulator_recording", "replay", str(path), "--loop"])
         c = FoxgloveClient(bridge.port)
-        assert c.until(lambda: js_topic in c.channels, 30), (sorted(c.channels), replay.text()[-1000:])
+        assert c.until(lambda: js_topic in c.channels, 30), \
+            (sorted(c.channels), replay.text()[-1000:])
         assert c.channels[js_topic]["schemaName"] == "sensor_msgs/msg/JointState"
         c.subscribe(js_topic)
-        assert c.until(lambda: len(c.received(js_topic)) >= 40, 30), (c.status, bridge.text()[-2000:])
+        assert c.until(lambda: len(c.received(js_topic)) >= 40, 30), \
+            (c.status, bridge.text()[-2000:])
         print(f"channels subscribed again after the SDK's advertise race: {c.resubscribed}")
         decode = decoder_from_advertisement(c.channels[js_topic])
         log_times = []
@@ -679,11 +729,13 @@ def test_replay_of_a_headless_recording_reaches_a_client(tmp_path):
             m = decode(payload)
             k = _stamp(m) // 1_000_000                   # recorded step index from the stamp
             assert _stamp(m) == k * 1_000_000 and 0 <= k < n
-            np.testing.assert_array_equal(np.array(m.position), q[k])        # the recorded state, exactly
+            # the recorded state, exactly
+            np.testing.assert_array_equal(np.array(m.position), q[k])
             assert list(deserialize_message(payload, JointState).position) == list(q[k])
             log_times.append(log_time)
-        # log times: the replay's /clock (simulated time from 0), not the wall clock -- but for the first
-        # message or two when the bridge's /clock reader matched the replay's writer after the data's
+        # log times: the replay's /clock (simulated time from 0), not the wall clock -- but for the
+        # first message or two when the bridge's /clock reader matched the replay's writer after
+        # the data's
         assert all(0 <= lt < 10 * 10 ** 9 for lt in log_times[3:]), log_times[:10]
         # server time: the wall clock before the replay started, then the replay's /clock
         assert c.until(lambda: c.times and c.times[-1] < 10 * 10 ** 9, 5), c.times[-5:]
@@ -723,14 +775,17 @@ def _mosaic_ids(node):
 
 
 def _check_path(path: str, advertised: dict):
-    """``/topic.field[i]`` names an advertised topic, a field of its type and an index of a joint."""
+    """``/topic.field[i]`` names an advertised topic, a field of its type and an index of a
+    joint.
+    """
     m = re.fullmatch(r"(/[\w/]+)\.(\w+)\[(\d+)\]", path)
     assert m, f"not a message path: {path}"
     topic, field, index = m.group(1), m.group(2), int(m.group(3))
     assert topic in advertised, f"{path}: {topic} is not advertised by the bridge"
-    cls = fb.import_message_class(advertised[topic])
+    cls = import_message_class(advertised[topic])
     fields = cls.get_fields_and_field_types()
-    assert field in fields and fields[field].startswith("sequence<double"), (path, fields.get(field))
+    assert field in fields and fields[field].startswith("sequence<double"), \
+        (path, fields.get(field))
     assert index < len(topics.JOINT_NAMES)
     return topic
 
@@ -744,18 +799,20 @@ def test_committed_layout_is_the_generators():
 def test_layout_panels_and_message_paths(prefix):
     lay = _make_layout().layout(prefix)
     ids = _mosaic_ids(lay["layout"])
-    assert sorted(ids) == sorted(lay["configById"]), "every panel in the mosaic has a config and vice versa"
+    assert sorted(ids) == sorted(lay["configById"]), \
+        "every panel in the mosaic has a config and vice versa"
     # the topics a live run (or a replayed episode under `prefix`) advertises, with their types
-    advertised = {prefix + t if t in topics.EPISODE_TOPICS or t == topics.ARM_MARKERS else t: topics.TYPES[t]
-                  for t in fb.DEFAULT_TOPICS}
+    advertised = {prefix + t if t in topics.EPISODE_TOPICS or t == topics.ARM_MARKERS else t:
+                  topics.TYPES[t] for t in DEFAULT_TOPICS}
     plotted = {}
     for pid, cfg in lay["configById"].items():
         if pid.startswith("Plot!"):
             for p in cfg["paths"]:
                 plotted.setdefault(_check_path(p["value"], advertised), set()).add(p["value"])
-    js, ref, tau, err = (prefix + t for t in (topics.JOINT_STATES, topics.REFERENCE, topics.JOINT_TORQUES,
-                                              topics.TRACKING_ERROR))
-    for i in range(3):   # each joint's angle against its reference, the torques, the tracking errors
+    js, ref, tau, err = (prefix + t for t in (topics.JOINT_STATES, topics.REFERENCE,
+                                              topics.JOINT_TORQUES, topics.TRACKING_ERROR))
+    # each joint's angle against its reference, the torques, the tracking errors
+    for i in range(3):
         assert {f"{js}.position[{i}]", f"{ref}.position[{i}]"} <= plotted[js] | plotted[ref]
         assert f"{tau}.data[{i}]" in plotted[tau] and f"{err}.position[{i}]" in plotted[err]
     (three_d,) = [c for pid, c in lay["configById"].items() if pid.startswith("3D!")]
