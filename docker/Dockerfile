@@ -1,4 +1,9 @@
-# The workspace on the official ROS 2 Jazzy image (Ubuntu 24.04, apt ROS, the full ros2 CLI).
+# The workspace on the official ROS 2 Jazzy image: the nodes run exactly what CI tests (a venv with
+# requirements.lock, built by tools/setup.sh: ROS 2 Jazzy, numpy, scipy, numba, matplotlib, mcap,
+# cma, foxglove-sdk from PyPI), and the image's apt ROS 2 gives the full command line beside them
+# (ros2 launch / topic / param / bag; docker/entrypoint.sh, tools/bin/ros2). Ubuntu 24.04's apt
+# numerics (numpy 1.26, numba 0.58, scipy 1.11, matplotlib 3.6) are not used by the nodes: with
+# numba 0.58 the batch engine's kernel is not vectorized (tests/test_docker_paths.py says why).
 # Build from the repository root (the build context is the repository):
 #   docker compose -f docker/compose.yaml build
 #   docker build -f docker/Dockerfile -t nn-pid-manipulator:jazzy .
@@ -6,42 +11,35 @@ FROM ros:jazzy
 
 SHELL ["/bin/bash", "-o", "pipefail", "-c"]
 ENV DEBIAN_FRONTEND=noninteractive \
-    PIP_BREAK_SYSTEM_PACKAGES=1 \
     PIP_NO_CACHE_DIR=1 \
     ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST \
-    RMW_IMPLEMENTATION=rmw_fastrtps_cpp \
-    NUMBA_CACHE_DIR=/ws/.numba-cache
+    RMW_IMPLEMENTATION=rmw_fastrtps_cpp
 
 WORKDIR /ws
-COPY ros2_ws/src /ws/src
+COPY ros2_ws/src /ws/ros2_ws/src
 
-# Every dependency the package.xml files declare, by its rosdep key (apt packages on Ubuntu 24.04:
-# numpy, scipy, numba, PyYAML, matplotlib, the message packages, robot_state_publisher, launch ...).
+# The ROS packages the launch file and the command line need (robot_state_publisher, launch_ros,
+# the message packages ...), by their rosdep keys; the Python packages that requirements.lock pins
+# come from the venv below, so their keys are skipped here.
 RUN source /opt/ros/jazzy/setup.bash \
     && apt-get update \
-    && apt-get install -y --no-install-recommends python3-pip \
+    && apt-get install -y --no-install-recommends python3-venv python3-dev \
     && rosdep update --rosdistro jazzy \
-    && rosdep install --from-paths src --ignore-src -y --rosdistro jazzy \
+    && rosdep install --from-paths ros2_ws/src --ignore-src -y --rosdistro jazzy \
+         --skip-keys "python3-numpy python3-scipy python3-numba python3-matplotlib python3-yaml python3-pytest python3-sympy python3-hypothesis python3-psutil" \
     && rm -rf /var/lib/apt/lists/*
 
-# The dependencies that have no rosdep key (each package.xml names them in a "pip:" comment): the
-# MCAP library and its compressors (mcap, zstandard, lz4), the optimizer comparison (cma), the live
-# view (foxglove-sdk, its WebSocket protocol changed in 0.30: pinned).
-RUN pip3 install mcap zstandard lz4 cma foxglove-sdk==0.30.3
+# The tested environment: requirements.txt with requirements.lock as constraints, the wheels' CMake
+# fix and the colcon build, by the same script as `make setup` and CI.
+COPY requirements.txt requirements.lock Makefile /ws/
+COPY tools /ws/tools
+COPY docker/entrypoint.sh /ws/docker/entrypoint.sh
+RUN PYTHON=python3 bash tools/setup.sh
 
-RUN source /opt/ros/jazzy/setup.bash \
-    && colcon build --event-handlers console_direct- --cmake-args -DBUILD_TESTING=OFF
+# Compile the nodes' numba kernels once into the image's cache (fast first start).
+RUN source tools/env.sh \
+    && python3 -c "from nn_pid_controller.core import ControllerCore; ControllerCore('nn_pipd'); \
+from cooa_tuner.episode_server import BatchEvaluator; BatchEvaluator().warm_up()"
 
-# Compile the plant's numba kernels once into the image's cache (fast first start).
-RUN source /ws/install/setup.bash \
-    && python3 -c "import numpy as np; from manipulator_sim import dynamics as d; \
-x = np.array([0., -0.7, -1., 0., 0., 0.]); o = np.empty(6); t = np.empty(3); \
-d.plant_step(x, np.zeros(3), 0.0, 1e-3, d.ArmParams().as_array(), 200.0, d.NO_DISTURBANCE, 100.0, o, t); \
-d.forward_kinematics_into(x[:3], d.ArmParams().as_array(), np.empty((3, 2)))"
-
-# Entry point: both setups sourced, then the command (exec: signals reach the node).
-RUN printf '%s\n' '#!/bin/bash' 'set -e' 'source /opt/ros/jazzy/setup.bash' \
-        'source /ws/install/setup.bash' 'exec "$@"' > /entrypoint.sh \
-    && chmod +x /entrypoint.sh
-ENTRYPOINT ["/entrypoint.sh"]
+ENTRYPOINT ["/ws/docker/entrypoint.sh"]
 CMD ["ros2", "launch", "manipulator_sim", "sim.launch.py"]

@@ -1,6 +1,8 @@
 # The simulated arm, a controller, robot_state_publisher and the Foxglove bridge, from the launch file:
 #   docker compose -f docker/compose.yaml up --build
-# then open ws://localhost:8765 in the Foxglove app and import docs/foxglove/layout.json.
+# then open ws://localhost:8765 in the Foxglove app or Lichtblick >= 1.22.1 (the bridge,
+# manipulator_foxglove's foxglove_bridge, speaks foxglove.sdk.v1) and import
+# docs/foxglove/layout.json.
 # Inside the container the bridge listens on every interface of the container's own network namespace
 # (bridge_host:=0.0.0.0); the host publishes the port on its loopback interface only.
 #

@@ -96,8 +96,63 @@ def test_files_exist():
 def test_dockerfile_from_ros_jazzy_and_entrypoint():
     ins = dockerfile_instructions(DOCKERFILE.read_text())
     assert ins[0][0] == "FROM" and ins[0][1].startswith("ros:jazzy")
-    assert any(i == "ENTRYPOINT" for i, _ in ins)
-    assert any(i == "RUN" and "colcon build" in a for i, a in ins)
+    assert any(i == "ENTRYPOINT" and "docker/entrypoint.sh" in a for i, a in ins)
+
+
+#: rosdep keys of the manifests -> the PyPI project that requirements.lock pins for them
+ROSDEP_TO_PYPI = {"python3-numpy": "numpy", "python3-scipy": "scipy", "python3-numba": "numba",
+                  "python3-matplotlib": "matplotlib", "python3-yaml": "pyyaml",
+                  "python3-pytest": "pytest", "python3-sympy": "sympy",
+                  "python3-hypothesis": "hypothesis", "python3-psutil": "psutil"}
+
+
+def _locked() -> dict:
+    out = {}
+    for line in (ROOT / "requirements.lock").read_text().splitlines():
+        line = line.split("#")[0].strip()
+        if "==" in line:
+            name, version = line.split("==", 1)
+            out[name.strip().lower().replace("_", "-")] = version.strip()
+    return out
+
+
+def test_the_image_installs_the_locked_versions_not_apts():
+    """The nodes in the image run what CI tests: the Dockerfile builds the environment with
+    tools/setup.sh (requirements.txt constrained by requirements.lock, the same script as `make
+    setup`), pip-installs nothing else, and skips the rosdep keys whose packages the lock pins
+    (Ubuntu 24.04's numba 0.58 does not vectorize the batch engine's kernel: 342 packed against
+    1972 scalar floating-point instructions, where test_engine.py wants more packed than half the
+    scalar ones; numpy 1.26, scipy 1.11, matplotlib 3.6 were never tested)."""
+    text = DOCKERFILE.read_text()
+    ins = dockerfile_instructions(text)
+    runs = [a for i, a in ins if i == "RUN"]
+    assert any("bash tools/setup.sh" in a for a in runs), "the image does not run tools/setup.sh"
+    assert not any(re.search(r"\bpip3? install\b", a) for a in runs), "pip packages outside the lock"
+    setup = (ROOT / "tools" / "setup.sh").read_text()
+    assert "-r requirements.txt -c requirements.lock" in setup
+    copied = " ".join(a for i, a in ins if i == "COPY")
+    assert "requirements.lock" in copied and "requirements.txt" in copied and "tools" in copied
+    locked = _locked()
+    keys = set()
+    for xml in SRC.glob("*/package.xml"):
+        keys |= set(re.findall(r"<(?:\w+_)?depend>(python3-[\w-]+)</", xml.read_text()))
+    skip = set(re.search(r'--skip-keys\s+"([^"]+)"', text).group(1).split())
+    for key in sorted(keys):
+        pypi = ROSDEP_TO_PYPI.get(key)
+        if pypi is not None:
+            assert pypi in locked, f"{key}: {pypi} is not pinned in requirements.lock"
+            assert key in skip, f"{key} is pinned in requirements.lock but rosdep installs apt's"
+    assert skip <= set(ROSDEP_TO_PYPI), f"skipped keys without a pinned package: {skip - set(ROSDEP_TO_PYPI)}"
+    for key in skip:
+        assert ROSDEP_TO_PYPI[key] in locked, f"{key} skipped but {ROSDEP_TO_PYPI[key]} is not locked"
+
+
+def test_the_entrypoint_keeps_the_nodes_in_the_venv():
+    text = (ROOT / "docker" / "entrypoint.sh").read_text()
+    assert "source /ws/tools/env.sh" in text and "MANIPULATOR_NODE_ENV" in text
+    assert "ROS2_CLI_SETUP=/opt/ros/jazzy/setup.bash" in text
+    launch = (SRC / "manipulator_sim" / "manipulator_sim" / "launch" / "sim.launch.py").read_text()
+    assert "MANIPULATOR_NODE_ENV" in launch
 
 
 def test_every_copy_source_exists_in_the_build_context():

@@ -15,11 +15,9 @@ Reliability table come from ``FUZZ_EXAMPLES=10``).
 """
 from __future__ import annotations
 
-import array
 import math
 import os
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -283,14 +281,15 @@ def test_live_server_still_serves_after_the_fuzzing(live_server):
 @FAST
 @given(data=st.lists(floats, max_size=6))
 def test_check_torques_accepts_exactly_three_finite_values(data):
-    from manipulator_sim.lockstep import check_torques
+    from manipulator_sim.lockstep import CommandError, check_torques
 
-    got = check_torques(data)
     valid = len(data) == 3 and all(math.isfinite(v) for v in data)
     if valid:
-        assert got == tuple(float(v) for v in data)
+        assert check_torques(data) == tuple(float(v) for v in data)
     else:
-        assert isinstance(got, str) and got
+        with pytest.raises(CommandError) as exc:
+            check_torques(data)
+        assert str(exc.value)
 
 
 @FAST
@@ -299,12 +298,15 @@ def test_check_torques_accepts_exactly_three_finite_values(data):
 def test_read_stamped_accepts_only_the_arms_joints(names, effort):
     from sensor_msgs.msg import JointState
 
-    from manipulator_sim.lockstep import read_stamped
+    from manipulator_sim.lockstep import CommandError, read_stamped
 
     m = JointState()
     m.name = names
     m.effort = effort
-    _, tau = read_stamped(m)
+    try:
+        _, tau = read_stamped(m)
+    except CommandError as exc:
+        tau = str(exc)
     ok_names = not names or (sorted(names) == ["joint1", "joint2", "joint3"] and len(names) == len(effort))
     if ok_names and len(effort) == 3 and all(math.isfinite(v) for v in effort):
         assert isinstance(tau, tuple) and len(tau) == 3
@@ -337,13 +339,24 @@ def test_live_plant_never_steps_on_a_bad_command(fuzz_plant, cmds):
     command of the current step, never on anything else, and counts each refusal."""
     from builtin_interfaces.msg import Time
 
-    from manipulator_sim.lockstep import check_torques
+    from manipulator_sim.lockstep import CommandError, check_torques
+
+    def refused(d):
+        try:
+            check_torques(d)
+        except CommandError:
+            return True
+        return False
 
     p, c = fuzz_plant
-    bad = [d for d in cmds if isinstance(check_torques(d), str)]
+    bad = [d for d in cmds if refused(d)]
     assume(bad)
+    # a fresh episode: the plant listens to plain commands again once reset (it drops that topic
+    # while valid stamped commands come: one command topic per step)
+    assert c.reset([0.0, -0.7, -1.0]).success
+    assert c.spin_until(lambda: c.pub.get_subscription_count() > 0, 5.0), "no plain subscription"
     n0 = len(c.states)
-    k0 = max(s[0] for s in c.states)
+    k0 = 0
     r0 = c.wait_for_timing(timeout=5.0).rejected_commands
     stamp = Time(sec=k0 // 1_000_000_000, nanosec=k0 % 1_000_000_000)
     for i, d in enumerate(bad):

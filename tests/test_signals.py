@@ -27,10 +27,12 @@ CRASH_MARKS = ("Traceback", "[FATAL]", "terminate called", "Segmentation fault",
 
 
 def package_of(executable: str) -> str:
-    """The package that installs ``executable`` (record and replay moved to manipulator_recording)."""
+    """The package that installs ``executable`` (record and replay moved to manipulator_recording,
+    foxglove_bridge to manipulator_foxglove)."""
     from ament_index_python.packages import PackageNotFoundError, get_package_prefix
 
-    for pkg in ("manipulator_recording", "manipulator_sim", "nn_pid_controller", "cooa_tuner"):
+    for pkg in ("manipulator_recording", "manipulator_foxglove", "manipulator_sim",
+                "nn_pid_controller", "cooa_tuner"):
         try:
             prefix = get_package_prefix(pkg)
         except (PackageNotFoundError, ValueError):

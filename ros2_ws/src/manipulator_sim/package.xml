@@ -21,7 +21,6 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- foxglove_bridge needs foxglove-sdk (PyPI only, no rosdep key; docker/Dockerfile installs it with pip: foxglove-sdk) -->
   <!-- sim.launch.py (ROS installs: launch and robot_state_publisher are not on PyPI) -->
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>

@@ -25,7 +25,6 @@ setup(
     entry_points={
         "console_scripts": [
             "plant = manipulator_common.entry:plant",
-            "foxglove_bridge = manipulator_common.entry:foxglove_bridge",
             "generate_urdf = manipulator_common.entry:generate_urdf",
         ],
     },

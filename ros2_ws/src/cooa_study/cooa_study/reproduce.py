@@ -70,8 +70,8 @@ def fmt_duration(s: float) -> str:
     return f"{h} h {m:02d} min {sec:02d} s" if h else f"{m} min {sec:02d} s"
 
 
-class ConfigError(ValueError):
-    pass
+class SettingsError(ValueError):
+    """A bad setting of the study (an environment variable); the message names it."""
 
 
 class StepFailed(RuntimeError):
@@ -88,7 +88,7 @@ def find_root() -> Path:
         for d in (start, *start.parents):
             if (d / "ros2_ws" / "src" / "cooa_tuner").is_dir():
                 return d
-    raise ConfigError("cannot find the repository (a directory with ros2_ws/src/cooa_tuner): run from it or set "
+    raise SettingsError("cannot find the repository (a directory with ros2_ws/src/cooa_tuner): run from it or set "
                       "REPRODUCE_ROOT")
 
 
@@ -99,9 +99,9 @@ def _int_env(env, name, default, minimum=1):
     try:
         v = int(raw)
     except ValueError:
-        raise ConfigError(f"{name} must be an integer, got {raw!r}") from None
+        raise SettingsError(f"{name} must be an integer, got {raw!r}") from None
     if v < minimum:
-        raise ConfigError(f"{name} must be >= {minimum}, got {v}")
+        raise SettingsError(f"{name} must be >= {minimum}, got {v}")
     return v
 
 
@@ -113,11 +113,11 @@ def _flag(env, name, default=False):
         return True
     if raw in ("0", "false", "no", "off"):
         return False
-    raise ConfigError(f"{name} must be 1 or 0, got {raw!r}")
+    raise SettingsError(f"{name} must be 1 or 0, got {raw!r}")
 
 
 def settings(env=None, root=None, widen_check=None) -> dict:
-    """The study's configuration from the environment; a bad value raises :class:`ConfigError` naming it."""
+    """The study's configuration from the environment; a bad value raises :class:`SettingsError` naming it."""
     env = os.environ if env is None else env
     root = Path(root) if root else find_root()
     pop = _int_env(env, "REPRODUCE_POPULATION", PAPER_POPULATION, 2)
@@ -126,14 +126,14 @@ def settings(env=None, root=None, widen_check=None) -> dict:
     try:
         seeds = [int(s) for s in raw_seeds] if raw_seeds else [1, 2, 3, 4, 5]
     except ValueError:
-        raise ConfigError(f"SEEDS must be integers separated by commas, got {env.get('SEEDS')!r}") from None
+        raise SettingsError(f"SEEDS must be integers separated by commas, got {env.get('SEEDS')!r}") from None
     if len(set(seeds)) != len(seeds) or any(s < 0 for s in seeds):
-        raise ConfigError(f"SEEDS must be distinct integers >= 0, got {seeds}")
+        raise SettingsError(f"SEEDS must be distinct integers >= 0, got {seeds}")
     raw = env.get("REPRODUCE_CONTROLLERS", "").replace(",", " ").split()
     ctrls = raw or list(ALL_CONTROLLERS)
     bad = [c for c in ctrls if c not in ALL_CONTROLLERS]
     if bad:
-        raise ConfigError(f"REPRODUCE_CONTROLLERS: unknown controller(s) {bad} (known: {', '.join(ALL_CONTROLLERS)})")
+        raise SettingsError(f"REPRODUCE_CONTROLLERS: unknown controller(s) {bad} (known: {', '.join(ALL_CONTROLLERS)})")
     out = Path(env.get("REPRODUCE_OUT") or "runs/reproduce")
     out = out if out.is_absolute() else root / out
     paper_scale = (pop, its) == (PAPER_POPULATION, PAPER_ITERATIONS)
@@ -147,9 +147,9 @@ def settings(env=None, root=None, widen_check=None) -> dict:
         try:
             domain = int(dom_raw)
         except ValueError:
-            raise ConfigError(f"REPRODUCE_DOMAIN_ID must be an integer in 0-{MAX_DOMAIN_ID}, got {dom_raw!r}") from None
+            raise SettingsError(f"REPRODUCE_DOMAIN_ID must be an integer in 0-{MAX_DOMAIN_ID}, got {dom_raw!r}") from None
         if not 0 <= domain <= MAX_DOMAIN_ID:
-            raise ConfigError(f"REPRODUCE_DOMAIN_ID must be in 0-{MAX_DOMAIN_ID}, got {domain}")
+            raise SettingsError(f"REPRODUCE_DOMAIN_ID must be in 0-{MAX_DOMAIN_ID}, got {domain}")
     else:  # the study's own range (manipulator_common.dds: 90-99), clear of test sessions and the demo
         from manipulator_common.dds import RANGES
 
@@ -159,9 +159,9 @@ def settings(env=None, root=None, widen_check=None) -> dict:
     try:
         shift = float(shift_raw)
     except ValueError:
-        raise ConfigError(f"REPRODUCE_ORIGIN_SHIFT must be a fraction in (0, 1), got {shift_raw!r}") from None
+        raise SettingsError(f"REPRODUCE_ORIGIN_SHIFT must be a fraction in (0, 1), got {shift_raw!r}") from None
     if not 0.0 < shift < 1.0 or shift == 0.5:
-        raise ConfigError(f"REPRODUCE_ORIGIN_SHIFT must be in (0, 1) and not 0.5 (the centre), got {shift}")
+        raise SettingsError(f"REPRODUCE_ORIGIN_SHIFT must be in (0, 1) and not 0.5 (the centre), got {shift}")
     return {"root": root, "population": pop, "iterations": its, "seeds": seeds, "controllers": ctrls, "out": out,
             "docs": docs, "study": study, "install": install, "paper_scale": paper_scale, "domain": domain,
             "compare": _flag(env, "REPRODUCE_COMPARE", True),
@@ -501,7 +501,7 @@ def main(argv=None) -> int:
 def _main(args) -> int:
     try:
         cfg = settings(widen_check=args.widen_check)
-    except ConfigError as exc:
+    except SettingsError as exc:
         print(f"reproduce: {exc}", file=sys.stderr)
         return 2
     if args.no_compare:

@@ -44,7 +44,7 @@ def test_settings_defaults_and_overrides(tmp_path):
     ({"REPRODUCE_COMPARE": "maybe"}, "REPRODUCE_COMPARE must be 1 or 0"),
 ])
 def test_bad_settings_name_the_variable(tmp_path, env, match):
-    with pytest.raises(rp.ConfigError, match=match):
+    with pytest.raises(rp.SettingsError, match=match):
         rp.settings(env, root=tmp_path)
 
 

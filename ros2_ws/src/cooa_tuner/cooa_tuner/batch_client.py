@@ -2,9 +2,9 @@
 
 Servers are found by service TYPE (``manipulator_interfaces/srv/EvaluateBatch``), whatever their
 names, so servers in other processes or on other hosts of the same ROS domain join automatically.
-A batch of N candidates is cut into contiguous slices, one per server (sizes differ by at most one),
-sent concurrently, and the replies are put back in order. Evaluation is deterministic per candidate,
-so the result does not depend on how many servers share the work.
+A batch of N candidates is cut into contiguous slices, one per server (sizes differ by at most
+one), sent concurrently, and the replies are put back in order. Evaluation is deterministic per
+candidate, so the result does not depend on how many servers share the work.
 """
 from __future__ import annotations
 
@@ -36,10 +36,11 @@ class BatchClient:
     """``objective``: the request fields that define the objective (``scenarios_yaml``,
     ``arm_nominal``, ``rho``, ``derivative_start``) and the ``digest`` every reply must carry
     (:meth:`cooa_tuner.engine.EpisodeEngine.digest` of the same definition); None = the servers'
-    own parameters, no check."""
+    own parameters, no check.
+    """
 
-    def __init__(self, node, call_timeout: float = 60.0, dead_ttl: float = 60.0, objective: dict | None = None,
-                 should_stop=None):
+    def __init__(self, node, call_timeout: float = 60.0, dead_ttl: float = 60.0,
+                 objective: dict | None = None, should_stop=None):
         self.node = node
         self.objective = dict(objective or {})
         self.should_stop = should_stop or (lambda: False)   # e.g. a SIGINT/SIGTERM flag
@@ -50,11 +51,13 @@ class BatchClient:
         self._clients = {}
         self._in_flight = []          # (client, future) of the batch being evaluated
         self.last_servers = None
-        self.on_servers_changed = None  # callback(list of names) when the set changes between batches
+        # callback(list of names) when the set changes between batches
+        self.on_servers_changed = None
 
     def cancel_in_flight(self) -> None:
-        """Forget the requests of an interrupted batch (before the node and its executor go away, so
-        no late reply lands on a destroyed client)."""
+        """Forget the requests of an interrupted batch (before the node and its executor go away,
+        so no late reply lands on a destroyed client).
+        """
         for cli, fut in self._in_flight:
             try:
                 cli.remove_pending_request(fut)
@@ -81,8 +84,10 @@ class BatchClient:
         return [n for n in self.discover() if self._client(n).service_is_ready()]
 
     def wait_for_servers(self, timeout: float, settle: float = 1.0, want: int = 1) -> list:
-        """Wait up to ``timeout`` s for ``want`` servers (at least the first), then ``settle`` s more for
-        others to appear (discovery is gradual: servers started together are seen one after another)."""
+        """Wait up to ``timeout`` s for ``want`` servers (at least the first), then ``settle`` s
+        more for others to appear (discovery is gradual: servers started together are seen one
+        after another).
+        """
         deadline = time.monotonic() + timeout
         names = []
         while len(names) < want and time.monotonic() < deadline:
@@ -110,13 +115,15 @@ class BatchClient:
         return [s for s in self.ready_servers() if s not in self._dead]
 
     def evaluate(self, controller: str, X, scenarios, servers=None):
-        """Evaluate the rows of X; returns ``(costs (N,), episodes list of EpisodeMetrics, n_servers)``.
-        The executor spinning ``self.node`` must run in another thread.
+        """Evaluate the rows of X; returns ``(costs (N,), episodes list of EpisodeMetrics,
+        n_servers)``. The executor spinning ``self.node`` must run in another thread.
 
-        A server that does not answer within ``call_timeout`` (killed, host gone: DDS discovery keeps a
-        dead server visible until its lease expires) is set aside for ``dead_ttl`` seconds and its
-        slice is sent to the others; without any server left, :class:`NoServers` is raised. A server
-        that answers ``success: false`` (a bad request) raises :class:`EvaluationError` at once."""
+        A server that does not answer within ``call_timeout`` (killed, host gone: DDS discovery
+        keeps a dead server visible until its lease expires) is set aside for ``dead_ttl`` seconds
+        and its slice is sent to the others; without any server left, :class:`NoServers` is
+        raised. A server that answers ``success: false`` (a bad request) raises
+        :class:`EvaluationError` at once.
+        """
         from manipulator_interfaces.srv import EvaluateBatch
 
         X = np.asarray(X, dtype=np.float64)
@@ -184,9 +191,10 @@ class BatchClient:
                 want = self.objective.get("digest")
                 if want and resp.objective_digest != want:
                     raise ObjectiveMismatch(
-                        f"{srv} evaluated another objective (digest {resp.objective_digest[:12] or 'none'}, "
-                        f"asked {want[:12]}): an older server version, or one that ignores the request's "
-                        f"objective fields; stop it or use another ROS_DOMAIN_ID")
+                        f"{srv} evaluated another objective (digest "
+                        f"{resp.objective_digest[:12] or 'none'}, asked {want[:12]}): an older "
+                        "server version, or one that ignores the request's objective fields; "
+                        "stop it or use another ROS_DOMAIN_ID")
                 costs[idx] = np.asarray(resp.costs, dtype=np.float64)
                 for r, i in enumerate(idx):
                     episodes[i] = resp.episodes[r * m:(r + 1) * m]

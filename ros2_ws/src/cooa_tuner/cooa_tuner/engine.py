@@ -51,12 +51,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, prange
 
-from manipulator_sim.dynamics import ArmParams, plant_step_lanes
+from manipulator_sim.dynamics import ArmParams, divergence_velocity, plant_step_lanes
 from manipulator_sim.scenarios import TRAINING_SCENARIOS, Scenario, get_scenarios
 from nn_pid_controller.controllers import (DEFAULT_DERIVATIVE_START, N_BUILTIN, P_MAX, S_MAX,
                                           ControllerSpec, get_spec, rebind)
+from nn_pid_controller.core import steps_from_stamps
 from nn_pid_controller.feedback import control_kernels, control_step_lanes
 
+from .monitor import AT_LIMIT, NEVER, PEAK_TORQUE, PEAK_VELOCITY, first_limit, monitor_update_lanes
 from .objective import RHO, objective_definition, objective_digest, objective_update, objective_update_lanes
 
 __all__ = ["LANES", "BatchResult", "EpisodeEngine", "RHO", "make_fitness", "objective_update"]
@@ -67,8 +69,9 @@ LANES = 16
 
 @njit(cache=True, error_model="numpy")
 def _run_group(sc, first, count, n_scen, cid, params, state0, x0, arm_plant, dist, torque_limit,
-               max_velocity, n_steps, q_ref, qdd_ref, arm_nominal, h, record,
-               itse_j, sign_changes, max_err, diverged, steps_done, rec_x, rec_tau, rec_tau_applied, rec_e):
+               max_velocity, stop_velocity, n_steps, q_ref, qdd_ref, arm_nominal, h, loop, ctrl_n, age,
+               ring, record, itse_j, sign_changes, max_err, diverged, steps_done, peaks_out, over_out,
+               rec_x, rec_tau, rec_tau_applied, rec_e):
     """One lane group: scenario ``sc``, candidates ``first`` .. ``first + count - 1`` in lanes
     0 .. count - 1 (the rest padding); episode index of candidate c on scenario s: c * n_scen + s.
     The step functions are inlined here (``forceinline``), where LLVM sees the constant shapes of the
@@ -88,6 +91,10 @@ def _run_group(sc, first, count, n_scen, cid, params, state0, x0, arm_plant, dis
     ok = np.empty(LANES)
     active = np.empty(LANES)
     c0 = np.zeros(LANES)
+    held = np.zeros((3, ring, LANES))      # the loop model's last commands (manipulator_sim.loop)
+    applied = np.empty((3, LANES))
+    peaks = np.zeros((3, 3, LANES))        # cooa_tuner.monitor
+    first_over = np.full((3, LANES), NEVER)
     n = n_steps[sc]
     steps = np.full(LANES, n)
     for l in range(LANES):
@@ -102,15 +109,29 @@ def _run_group(sc, first, count, n_scen, cid, params, state0, x0, arm_plant, dis
         active[l] = 1.0 if l < count else 0.0
     lim = torque_limit[sc]
     vmax = max_velocity[sc]
+    vstop = stop_velocity[sc]
     arm = arm_plant[sc]
     dst = dist[sc]
     n_active = count
     k = 0
+    in_loop = loop[sc]
     while k < n and n_active > 0:
         t = k * h
-        control_step_lanes(cid, prm, st, x, q_ref[sc, k], qdd_ref[sc, k], h, arm_nominal, lim, e, v, tau)
+        hc = h * ctrl_n[sc, k] if in_loop else h   # the controller's sample interval
+        control_step_lanes(cid, prm, st, x, q_ref[sc, k], qdd_ref[sc, k], hc, arm_nominal, lim, e, v, tau)
         objective_update_lanes(k, t, h, e, tau, acc, emax, prev_tau, last_sign, active, c0)
-        n_ok = plant_step_lanes(x, tau, t, h, arm, lim, dst, vmax, xn, tau_app, ok)
+        if in_loop:                            # the plant applies the command of step k - age
+            slot, src = k % ring, (k - age[sc, k]) % ring
+            for j in range(3):
+                for l in range(LANES):
+                    held[j, slot, l] = tau[j, l]
+                    applied[j, l] = held[j, src, l]
+        else:
+            for j in range(3):
+                for l in range(LANES):
+                    applied[j, l] = tau[j, l]
+        n_ok = plant_step_lanes(x, applied, t, h, arm, lim, dst, vstop, xn, tau_app, ok)
+        monitor_update_lanes(k, xn, applied, ok, active, lim, vmax, peaks, first_over)
         if record:
             for l in range(count):
                 if active[l] != 0.0:
@@ -144,19 +165,25 @@ def _run_group(sc, first, count, n_scen, cid, params, state0, x0, arm_plant, dis
             itse_j[ep, j] = acc[j, l]
             max_err[ep, j] = emax[j, l]
         sign_changes[ep] = np.int64(c0[l])
+        for m in range(3):
+            for j in range(3):
+                peaks_out[ep, m, j] = peaks[m, j, l]
+            over_out[ep, m] = first_over[m, l]
         diverged[ep] = active[l] == 0.0
         steps_done[ep] = steps[l]
 
 
 @njit(cache=True, parallel=True)
 def _run_lanes(cid, params, state0, g_scen, g_first, g_count, n_scen, x0, arm_plant, dist, torque_limit,
-               max_velocity, n_steps, q_ref, qdd_ref, arm_nominal, h, record,
-               itse_j, sign_changes, max_err, diverged, steps_done, rec_x, rec_tau, rec_tau_applied, rec_e):
+               max_velocity, stop_velocity, n_steps, q_ref, qdd_ref, arm_nominal, h, loop, ctrl_n, age,
+               ring, record, itse_j, sign_changes, max_err, diverged, steps_done, peaks_out, over_out,
+               rec_x, rec_tau, rec_tau_applied, rec_e):
     """``prange`` over the lane groups (:func:`lane_groups`)."""
     for g in prange(g_scen.shape[0]):
         _run_group(g_scen[g], g_first[g], g_count[g], n_scen, cid, params, state0, x0, arm_plant, dist,
-                   torque_limit, max_velocity, n_steps, q_ref, qdd_ref, arm_nominal, h, record,
-                   itse_j, sign_changes, max_err, diverged, steps_done, rec_x, rec_tau, rec_tau_applied, rec_e)
+                   torque_limit, max_velocity, stop_velocity, n_steps, q_ref, qdd_ref, arm_nominal, h,
+                   loop, ctrl_n, age, ring, record, itse_j, sign_changes, max_err, diverged, steps_done,
+                   peaks_out, over_out, rec_x, rec_tau, rec_tau_applied, rec_e)
 
 
 @functools.lru_cache(maxsize=None)
@@ -192,7 +219,17 @@ class BatchResult:
     max_abs_error: np.ndarray   # (N, M, 3)
     diverged: np.ndarray        # (N, M) bool
     steps: np.ndarray           # (N, M) steps simulated (< n_steps where diverged)
+    peak_velocity: np.ndarray = None     # (N, M, 3) max |joint velocity| (rad/s)
+    peak_torque: np.ndarray = None       # (N, M, 3) max |torque command| after saturation (N m)
+    saturated_share: np.ndarray = None   # (N, M, 3) share of the steps at the torque limit
+    limit_step: np.ndarray = None        # (N, M) first step over max_velocity (-1: never)
+    limit_joint: np.ndarray = None       # (N, M) its joint (0..2; -1: never)
     trajectories: dict = field(default=None, repr=False)  # record=True: arrays (N, M, T, ...)
+
+    @property
+    def over_limit(self) -> np.ndarray:
+        """(N, M) bool: the episode exceeded the safety limit ``max_velocity``."""
+        return self.limit_step >= 0
 
     @property
     def total_cost(self) -> np.ndarray:
@@ -251,14 +288,30 @@ class EpisodeEngine:
         self.q_ref = np.zeros((S, T, 3))
         self.qd_ref = np.zeros((S, T, 3))
         self.qdd_ref = np.zeros((S, T, 3))
+        # the realtime loop model (manipulator_sim.loop): the age of the applied command per step,
+        # and the controller's step index and sample interval from the stamps it sees
+        self.loop = np.array([not s.loop.ideal for s in self.scenarios])
+        self.age = np.zeros((S, T if self.loop.any() else 1), dtype=np.int64)
+        self.ctrl_n = np.ones((S, T if self.loop.any() else 1))
+        h_ns = int(round(self.h * 1e9))
         for i, s in enumerate(self.scenarios):
-            q, qd, qdd = s.trajectory.sample(s.n_steps, self.h)
+            k_ctrl = np.arange(s.n_steps)
+            if self.loop[i]:
+                sched = s.loop.schedule(s.n_steps, self.h)
+                self.age[i, : s.n_steps] = sched.age
+                k_ctrl, n = steps_from_stamps(sched.stamp_ns, h_ns)
+                self.ctrl_n[i, : s.n_steps] = n
+            q, qd, qdd = s.trajectory.evaluate(k_ctrl.astype(np.float64) * self.h)
             self.q_ref[i, : s.n_steps], self.qd_ref[i, : s.n_steps], self.qdd_ref[i, : s.n_steps] = q, qd, qdd
+        self.ring = int(self.age.max()) + 1
         self.x0 = np.array([s.initial_state() for s in self.scenarios])
         self.arm_plant = np.array([s.plant_arm(self.arm_nominal).as_array() for s in self.scenarios])
         self.dist = np.array([s.disturbance.as_array() for s in self.scenarios])
         self.torque_limit = np.array([s.torque_limit for s in self.scenarios])
         self.max_velocity = np.array([s.max_velocity for s in self.scenarios])
+        # the velocity that ends an episode: divergence, or the safety limit where the scenario says so
+        self.stop_velocity = np.array([s.max_velocity if s.safety_stop else divergence_velocity(self.h)
+                                       for s in self.scenarios])
         self.arm_nom_vec = self.arm_nominal.as_array()
 
     def _pack(self, X) -> np.ndarray:
@@ -285,6 +338,8 @@ class EpisodeEngine:
         emax = np.zeros((E, 3))
         div = np.zeros(E, dtype=np.bool_)
         steps = np.zeros(E, dtype=np.int64)
+        peaks = np.zeros((E, 3, 3))
+        over = np.full((E, 3), NEVER)
         if E:
             if self.threads:
                 import numba
@@ -292,17 +347,24 @@ class EpisodeEngine:
                 numba.set_num_threads(int(self.threads))
             g_scen, g_first, g_count = lane_groups(N, M)
             batch_kernel(self.spec)(self.spec.cid, np.ascontiguousarray(P), self.state0, g_scen, g_first, g_count, M,
-                       self.x0, self.arm_plant, self.dist, self.torque_limit, self.max_velocity, self.n_steps,
-                       self.q_ref, self.qdd_ref, self.arm_nom_vec, self.h, record, itse_j, c0, emax, div, steps,
-                       rec_x, rec_tau, rec_tau_app, rec_e)
+                       self.x0, self.arm_plant, self.dist, self.torque_limit, self.max_velocity,
+                       self.stop_velocity, self.n_steps, self.q_ref, self.qdd_ref, self.arm_nom_vec, self.h,
+                       self.loop, self.ctrl_n, self.age, self.ring, record, itse_j, c0, emax, div, steps,
+                       peaks, over, rec_x, rec_tau, rec_tau_app, rec_e)
         itse = itse_j.sum(axis=1)
         cost = itse + self.rho * c0
         bad = div | ~np.isfinite(cost)
         cost = np.where(bad, np.inf, cost)
         shape = (N, M)
+        n_run = np.maximum(steps, 1).reshape(N, M, 1)
         res = BatchResult(self.spec.name, self.scenario_names, cost.reshape(shape), itse.reshape(shape),
                           itse_j.reshape(N, M, 3), c0.reshape(shape), emax.reshape(N, M, 3),
-                          bad.reshape(shape), steps.reshape(shape))
+                          bad.reshape(shape), steps.reshape(shape),
+                          peak_velocity=peaks[:, PEAK_VELOCITY].reshape(N, M, 3),
+                          peak_torque=peaks[:, PEAK_TORQUE].reshape(N, M, 3),
+                          saturated_share=peaks[:, AT_LIMIT].reshape(N, M, 3) / n_run,
+                          **dict(zip(("limit_step", "limit_joint"),
+                                     (a.reshape(shape) for a in first_limit(over)))))
         if record:
             t = np.arange(T) * self.h
             res.trajectories = {

@@ -24,7 +24,7 @@ from collections import OrderedDict
 import numpy as np
 
 from manipulator_sim.dynamics import ARM_VECTOR_SIZE, ArmParams
-from manipulator_common.parameters import ConfigError, Param, ParameterTable
+from manipulator_common.parameters import Param, ParameterTable
 from manipulator_sim.scenarios import get_scenarios, load_scenarios
 from nn_pid_controller.controllers import DEFAULT_DERIVATIVE_START, DERIVATIVE_START, get_spec
 
@@ -41,11 +41,6 @@ MAX_EPISODES = 100_000
 ENGINE_CACHE = 16
 
 
-def _arm_ok(path: str) -> None:
-    if path:
-        ArmParams.from_yaml(path)
-
-
 def _scenarios_ok(path: str) -> None:
     if path:
         load_scenarios(path)
@@ -53,7 +48,7 @@ def _scenarios_ok(path: str) -> None:
 
 SERVER_PARAMETERS = ParameterTable([
     Param("arm_params_file", "string", "", "the controller's nominal model when a request gives none "
-          "('' = the defaults)", check=_arm_ok),
+          "('' = the defaults)", check=ArmParams.check_file),
     Param("scenarios_file", "string", "", "scenario definitions when a request gives none ('' = the "
           "built-in scenarios.yaml)", check=_scenarios_ok),
     Param("rho", "double", RHO, "weight of the sign changes (eq. 133) when a request gives NaN",

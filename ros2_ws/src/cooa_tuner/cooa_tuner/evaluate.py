@@ -33,13 +33,15 @@ from pathlib import Path
 import numpy as np
 
 from manipulator_sim import topics
-from manipulator_sim.dynamics import ArmParams
+from manipulator_sim.lockstep import STATE_WIRE, stamp_ns
+from manipulator_sim.dynamics import ArmParams, divergence_velocity
 from manipulator_common.parameters import ConfigError, Param, ParameterTable
 from manipulator_sim.scenarios import EVALUATION_SCENARIOS, get_scenarios
 from nn_pid_controller.gains import load_gains
 
 from .engine import EpisodeEngine
 from .metrics import time_response
+from .monitor import AT_LIMIT, NEVER, PEAK_TORQUE, PEAK_VELOCITY, first_limit, monitor_update
 from .objective import RHO, objective_update
 
 DEFAULT_SCENARIOS = list(EVALUATION_SCENARIOS)
@@ -50,11 +52,6 @@ def _gains_ok(path):
     if not path:
         raise ValueError("is required (a gains file, e.g. runs/nn_pipd/best_gains.yaml)")
     load_gains(path)
-
-
-def _arm_ok(path):
-    if path:
-        ArmParams.from_yaml(path)
 
 
 def _some(names):
@@ -70,7 +67,7 @@ EVALUATE_PARAMETERS = ParameterTable([
     Param("backend", "string", "engine", "engine: the batch engine; graph: plant and controller nodes in "
           "lockstep", choices=BACKENDS),
     Param("arm_params_file", "string", "", "arm parameters of the nominal model and the plant ('' = the "
-          "defaults)", check=_arm_ok),
+          "defaults)", check=ArmParams.check_file),
     Param("rho", "double", RHO, "weight of the sign changes in the cost (eq. 133)", range=(0.0, math.inf)),
     Param("record", "string", "", "record the episodes to this MCAP file or rosbag2 directory (engine)"),
     Param("output", "string", "", "also write the JSON result to this file"),
@@ -79,14 +76,26 @@ EVALUATE_PARAMETERS = ParameterTable([
 ])
 
 
-def _episode_dict(name, cost, itse, itse_j, c0, emax, diverged, steps, t, err):
+def _finite(a) -> list:
+    return [None if not math.isfinite(float(v)) else float(v) for v in a]
+
+
+def _episode_dict(name, cost, itse, itse_j, c0, emax, diverged, steps, t, err, monitor, h,
+                  max_velocity):
+    """One scenario's result (the JSON of ``evaluate``); ``monitor`` = (peak_velocity,
+    peak_torque, saturated_share, limit_step, limit_joint) as :class:`BatchResult` holds them."""
     k = int(steps)
     rise, over, settle = time_response(t[:k], err[:k])
-    f = lambda a: [None if not math.isfinite(float(v)) else float(v) for v in a]  # noqa: E731
+    peak_v, peak_tau, sat, limit_step, limit_joint = monitor
+    f = _finite
     return {"scenario": name, "cost": None if diverged or not math.isfinite(cost) else float(cost),
-            "itse": float(itse), "itse_per_joint": f(itse_j), "sign_changes": int(c0), "max_abs_error": f(emax),
-            "rise_time": f(rise), "overshoot": f(over), "settling_time": f(settle), "diverged": bool(diverged),
-            "steps": k}
+            "itse": float(itse), "itse_per_joint": f(itse_j), "sign_changes": int(c0),
+            "max_abs_error": f(emax), "rise_time": f(rise), "overshoot": f(over),
+            "settling_time": f(settle), "diverged": bool(diverged), "steps": k,
+            "peak_velocity": f(peak_v), "peak_torque": f(peak_tau), "saturated_share": f(sat),
+            "max_velocity": float(max_velocity), "over_limit": bool(limit_step >= 0),
+            "limit_time": float(limit_step * h) if limit_step >= 0 else None,
+            "limit_joint": f"joint{int(limit_joint) + 1}" if limit_step >= 0 else None}
 
 
 def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenarios_file="", rho=RHO):
@@ -98,9 +107,12 @@ def evaluate_engine(gains_file, scenarios, arm_params_file="", record="", scenar
     tt = res.trajectories
     out = {}
     for m, name in enumerate(res.scenarios):
+        monitor = (res.peak_velocity[0, m], res.peak_torque[0, m], res.saturated_share[0, m],
+                   res.limit_step[0, m], res.limit_joint[0, m])
         out[name] = _episode_dict(name, res.cost[0, m], res.itse[0, m], res.itse_per_joint[0, m],
-                                  res.sign_changes[0, m], res.max_abs_error[0, m], res.diverged[0, m],
-                                  res.steps[0, m], tt["t"], tt["error"][0, m])
+                                  res.sign_changes[0, m], res.max_abs_error[0, m],
+                                  res.diverged[0, m], res.steps[0, m], tt["t"], tt["error"][0, m],
+                                  monitor, eng.h, eng.scenarios[m].max_velocity)
     if record:
         from manipulator_recording import record_batch
 
@@ -166,8 +178,14 @@ def plant_arguments(sc, arm_params_file="") -> list:
     args = (_param("mode", "lockstep") + _param("rate_hz", 1.0 / sc.dt)
             + _param("initial_position", sc.initial_position) + _param("torque_limit", sc.torque_limit)
             + _param("disturbance", dist) + _param("payload_scale", sc.payload_scale)
-            + _param("max_velocity", sc.max_velocity) + _param("duration", sc.duration)
-            + _param("exit_on_done", True) + _param("marker_rate_hz", 0.0) + _param("robot_description", False))
+            + _param("max_velocity", sc.max_velocity if sc.safety_stop else divergence_velocity(sc.dt))
+            + _param("duration", sc.duration)
+            + _param("exit_on_done", True) + _param("marker_rate_hz", 0.0) + _param("robot_description", False)
+            + _param("wait_for_subscribers", 2))   # the controller and the evaluator see every state
+    loop = sc.loop
+    if not loop.ideal:
+        args += (_param("delay_steps", loop.delay_steps) + _param("miss_rate", loop.miss_rate)
+                 + _param("stamp_jitter_ms", loop.stamp_jitter_ms) + _param("loop_seed", loop.seed))
     if arm_params_file:
         args += _param("arm_params_file", arm_params_file)
     return args
@@ -203,10 +221,10 @@ class GraphEpisodeError(RuntimeError):
     pass
 
 
-import rclpy  # noqa: E402  (the engine backend above imports without rclpy)
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from rclpy.serialization import deserialize_message  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
 from manipulator_common.runtime import STOP, run_node  # noqa: E402
@@ -262,17 +280,33 @@ class EvaluateNode(Node):
         import yaml
 
         traj_file.write_text(yaml.safe_dump({"trajectory": sc.trajectory.to_dict()}, sort_keys=False))
-        records = {}
-        h_ns = int(round(sc.dt * 1e9))
+        records, states = {}, {}
+        sched = sc.loop.schedule(n + 1, sc.dt)   # the plant's stamps (k h without a loop model)
+        step_of = {int(st): k for k, st in enumerate(sched.stamp_ns)}
 
-        def on_err(msg):
-            k = int(round((msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec) / h_ns))
-            if k < n and k not in records:
-                records[k] = (np.array(msg.position), np.array(msg.effort))
+        def read(data):
+            got = STATE_WIRE.decode(data, "sec", "nanosec", "position", "velocity", "effort")
+            if got is None:
+                m = deserialize_message(data, JointState)
+                got = (m.header.stamp.sec, m.header.stamp.nanosec, m.position, m.velocity, m.effort)
+            return step_of.get(got[0] * 1_000_000_000 + got[1]), got[2:]
 
-        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+        def on_err(data):
+            k, (e, _, tau) = read(data)
+            if k is not None and k < n and k not in records:
+                records[k] = (np.array(e), np.array(tau))
+
+        def on_state(data):
+            k, (q, qd, _) = read(data)
+            if k is not None and k not in states:
+                states[k] = np.array([*q, *qd])
+
+        # every message (keep all: the lockstep loop waits rather than drop), read as CDR bytes
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL)
         err_topic = ns + topics.TRACKING_ERROR
-        sub = self.create_subscription(JointState, err_topic, on_err, qos)
+        sub = self.create_subscription(JointState, err_topic, on_err, qos, raw=True)
+        state_sub = self.create_subscription(JointState, ns + topics.JOINT_STATES, on_state, qos,
+                                             raw=True)
         remap = ["-r", f"__ns:={ns}"]
         plant_cmd = (["ros2", "run", "manipulator_sim", "plant", "--ros-args"] + remap
                      + plant_arguments(sc, arm_params_file))
@@ -321,35 +355,57 @@ class EvaluateNode(Node):
                 _stop(proc)
                 f.close()
             self.destroy_subscription(sub)
+            self.destroy_subscription(state_sub)
         steps = len(records)
         if sorted(records) != list(range(steps)):
             missing = sorted(set(range(max(records, default=-1) + 1)) - set(records))[:5]
             raise GraphEpisodeError(f"scenario '{sc.name}': tracking_error of step(s) {missing} never arrived ({logs})")
         acc, emax, prev_tau, last = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)
+        peaks, first_over = np.zeros((3, 3)), np.full(3, NEVER)
         c0 = 0
         err = np.empty((max(steps, 1), 3))
+        zero = np.zeros(3)
         for k in range(steps):
             e, tau = records[k]
             err[k] = e
             c0 += objective_update(k, k * sc.dt, sc.dt, e, tau, acc, emax, prev_tau, last)
+            if k + 1 in states:     # the command that acted in step k (the loop model's age)
+                src = k - int(sched.age[k])
+                monitor_update(k, states[k + 1], records[src][1] if src >= 0 else zero,
+                               sc.torque_limit, sc.max_velocity, peaks, first_over)
         itse = float(acc.sum())
+        limit_step, limit_joint = first_limit(first_over)
+        monitor = (peaks[PEAK_VELOCITY], peaks[PEAK_TORQUE], peaks[AT_LIMIT] / max(steps, 1),
+                   int(limit_step), int(limit_joint))
         return _episode_dict(sc.name, itse + rho * c0, itse, acc, c0, emax, diverged, steps,
-                             np.arange(max(steps, 1)) * sc.dt, err[:max(steps, 1)])
+                             np.arange(max(steps, 1)) * sc.dt, err[:max(steps, 1)], monitor, sc.dt,
+                             sc.max_velocity)
 
 
 def format_table(controller, backend, results) -> str:
     def fmt(v, spec=".3g"):
         return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
 
+    def trip(a, spec=".3g"):
+        return " ".join(fmt(v, spec).rjust(6) for v in a)
+
     lines = [f"controller {controller}, backend {backend}",
-             f"{'scenario':<18} {'ITSE':>12} {'C0':>6} {'cost':>12} {'max|e| (rad)':>26} "
-             f"{'rise (s)':>20} {'overshoot (%)':>20} {'settling (s)':>20}"]
+             f"{'scenario':<18} {'ITSE':>12} {'C0':>6} {'cost':>12} {'max|e| (rad)':>20} "
+             f"{'rise (s)':>20} {'overshoot (%)':>20} {'settling (s)':>20} "
+             f"{'peak |qd| (rad/s)':>20} {'peak |tau| (N m)':>20} {'at limit (%)':>20}"]
     for name, r in results.items():
-        trip = lambda a: " ".join(fmt(v, ".3g").rjust(6) for v in a)  # noqa: E731
+        note = ""
+        if r["diverged"]:
+            note = f"  DIVERGED after {r['steps']} steps"
+        elif r.get("over_limit"):
+            note = (f"  over max_velocity = {r['max_velocity']:g} rad/s: {r['limit_joint']} at "
+                    f"t = {r['limit_time']:.3f} s")
         lines.append(f"{name:<18} {fmt(r['itse'], '.5e'):>12} {r['sign_changes']:>6} "
-                     f"{fmt(r['cost'], '.5e'):>12} {trip(r['max_abs_error']):>26} {trip(r['rise_time']):>20} "
-                     f"{trip(r['overshoot']):>20} {trip(r['settling_time']):>20}"
-                     + (f"  DIVERGED after {r['steps']} steps" if r["diverged"] else ""))
+                     f"{fmt(r['cost'], '.5e'):>12} {trip(r['max_abs_error']):>20} "
+                     f"{trip(r['rise_time']):>20} {trip(r['overshoot']):>20} "
+                     f"{trip(r['settling_time']):>20} {trip(r['peak_velocity'], '.4g'):>20} "
+                     f"{trip(r['peak_torque'], '.4g'):>20} "
+                     f"{trip([100 * v for v in r['saturated_share']], '.2g'):>20}" + note)
     return "\n".join(lines)
 
 

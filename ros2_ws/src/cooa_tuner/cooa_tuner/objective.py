@@ -3,10 +3,10 @@
     ITSE = sum_k t_k sum_j e_j(k)^2 h,    C0 = slope sign changes of the three torque commands,
     J = ITSE + rho C0,   rho = 1e-8
 
-:func:`objective_terms` is its only implementation (one joint of one episode, scalars, branch-free);
-:func:`objective_update_lanes` runs it over a lane of episodes (the batch engine's kernel) and
-:func:`objective_update` over one episode (the graph backend of ``evaluate``, which computes the
-objective from the controller's published messages).
+:func:`objective_terms` is its only implementation (one joint of one episode, scalars,
+branch-free); :func:`objective_update_lanes` runs it over a lane of episodes (the batch engine's
+kernel) and :func:`objective_update` over one episode (the graph backend of ``evaluate``, which
+computes the objective from the controller's published messages).
 """
 from __future__ import annotations
 
@@ -20,14 +20,15 @@ RHO = 1e-8
 @njit(cache=True, forceinline=True, error_model="numpy")
 def objective_terms(started, t, h, e, tau, acc, emax, prev_tau, last_sign, active):
     """One step of the objective for one joint of one episode: returns the new ``acc`` (sum of
-    t e^2 h, ITSE), ``emax`` (max |e|), ``last_sign`` (sign of the torque's last non-zero slope, 0 =
-    none yet) and the number (0 or 1) of new slope sign changes.
+    t e^2 h, ITSE), ``emax`` (max |e|), ``last_sign`` (sign of the torque's last non-zero slope, 0
+    = none yet) and the number (0 or 1) of new slope sign changes.
 
     A slope sign change is counted when the torque's slope changes sign between two non-zero slopes
-    (flat stretches, e.g. while saturated, are skipped); ``started`` is 0 on the first step (no slope
-    yet) and 1 after. ``active`` (1 or 0) masks a lane that no longer counts (a diverged or padding
-    lane of the engine): its totals stay as they are. Branch-free; with ``active = 1`` the same
-    operations as a plain ``acc += t e^2 h``."""
+    (flat stretches, e.g. while saturated, are skipped); ``started`` is 0 on the first step (no
+    slope yet) and 1 after. ``active`` (1 or 0) masks a lane that no longer counts (a diverged or
+    padding lane of the engine): its totals stay as they are. Branch-free; with ``active = 1`` the
+    same operations as a plain ``acc += t e^2 h``.
+    """
     acc = acc + active * (t * e * e * h)
     emax = np.maximum(emax, active * np.abs(e))
     slope = tau - prev_tau
@@ -41,8 +42,9 @@ def objective_terms(started, t, h, e, tau, acc, emax, prev_tau, last_sign, activ
 @njit(cache=True, forceinline=True, error_model="numpy")
 def objective_update_lanes(k, t, h, e, tau, acc, emax, prev_tau, last_sign, active, c0):
     """Accumulate step k of the objective (eq. 133) in place for a lane of W episodes:
-    :func:`objective_terms` for every joint and lane. ``e``, ``tau``, ``acc``, ``emax``, ``prev_tau``,
-    ``last_sign``: (3, W); ``active``, ``c0`` (the sign-change counts, float): (W,)."""
+    :func:`objective_terms` for every joint and lane. ``e``, ``tau``, ``acc``, ``emax``,
+    ``prev_tau``, ``last_sign``: (3, W); ``active``, ``c0`` (the sign-change counts, float): (W,).
+    """
     started = 1.0 if k > 0 else 0.0
     for l in range(e.shape[1]):
         on = active[l]
@@ -60,11 +62,12 @@ def objective_update_lanes(k, t, h, e, tau, acc, emax, prev_tau, last_sign, acti
 
 @njit(cache=True, error_model="numpy")
 def objective_update(k, t, h, e, tau, acc, emax, prev_tau, last_sign):
-    """Accumulate step k of the objective (eq. 133) of one episode in place and return the number of
-    new slope sign changes: :func:`objective_update_lanes` with a lane of one. ``acc`` (3,) collects
-    t e_j^2 h per joint (ITSE), ``emax`` (3,) max |e_j|, ``prev_tau`` the previous torque command,
-    ``last_sign`` the sign of each torque's last non-zero slope (0 = none yet). The engine's kernel and
-    the graph backend of ``evaluate`` both run this code."""
+    """Accumulate step k of the objective (eq. 133) of one episode in place and return the number
+    of new slope sign changes: :func:`objective_update_lanes` with a lane of one. ``acc`` (3,)
+    collects t e_j^2 h per joint (ITSE), ``emax`` (3,) max |e_j|, ``prev_tau`` the previous torque
+    command, ``last_sign`` the sign of each torque's last non-zero slope (0 = none yet). The
+    engine's kernel and the graph backend of ``evaluate`` both run this code.
+    """
     el, tl, al = np.empty((3, 1)), np.empty((3, 1)), np.empty((3, 1))
     ml, pl, sl = np.empty((3, 1)), np.empty((3, 1)), np.empty((3, 1))
     for j in range(3):
@@ -78,10 +81,12 @@ def objective_update(k, t, h, e, tau, acc, emax, prev_tau, last_sign):
     return int(c0[0])
 
 
-def objective_definition(controller: str, scenarios, arm_nominal, rho: float, derivative_start: str) -> dict:
-    """Everything that defines the cost of a candidate, fully resolved and JSON-able: the controller,
-    each scenario's full definition (trajectory included), the controller's nominal arm, rho and the
-    derivative-start convention."""
+def objective_definition(controller: str, scenarios, arm_nominal,
+                         rho: float, derivative_start: str) -> dict:
+    """Everything that defines the cost of a candidate, fully resolved and JSON-able: the
+    controller, each scenario's full definition (trajectory included), the controller's nominal
+    arm, rho and the derivative-start convention.
+    """
     arm = arm_nominal.as_array() if hasattr(arm_nominal, "as_array") else arm_nominal
     return {"controller": str(controller),
             "scenarios": {s.name: s.to_dict() for s in scenarios},
@@ -92,8 +97,10 @@ def objective_definition(controller: str, scenarios, arm_nominal, rho: float, de
 
 def objective_digest(definition: dict) -> str:
     """sha256 of a canonical JSON form of :func:`objective_definition` (floats by repr, so equal
-    definitions give equal digests on every host)."""
+    definitions give equal digests on every host).
+    """
     import hashlib
     import json
 
-    return hashlib.sha256(json.dumps(definition, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+    return hashlib.sha256(json.dumps(definition,
+                                     sort_keys=True, separators=(",", ":")).encode()).hexdigest()

@@ -36,7 +36,7 @@ import os
 import pickle
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -47,7 +47,7 @@ from manipulator_sim.scenarios import TRAINING_SCENARIOS, get_scenarios, scenari
 from nn_pid_controller.bounds import SearchSpace, controller_search_space
 from nn_pid_controller.controllers import CONTROLLERS, DEFAULT_DERIVATIVE_START, DERIVATIVE_START, get_spec
 
-from .cooa import Coot
+from .cooa import Coot, CootOptions
 from .objective import RHO, objective_definition, objective_digest
 
 CHECKPOINT = "checkpoint.pkl"
@@ -60,84 +60,64 @@ def _non_empty(v):
         raise ValueError("must not be empty")
 
 
+def _coot_parameters() -> list:
+    """One tune parameter per COOA option (:class:`~cooa_tuner.cooa.CootOptions`)."""
+    out = []
+    for f in CootOptions.fields():
+        if f.name == "leader_fraction":
+            continue  # COOT.m's 0.1; not a reading the paper leaves open
+        desc = f.metadata["description"]
+        if "choices" in f.metadata:
+            out.append(Param(f.name, "string", f.default, "COOA: " + desc, choices=f.metadata["choices"]))
+        else:
+            out.append(Param(f.name, "integer", f.default, desc, range=(f.metadata["minimum"], 1_000_000)))
+    return out
+
+
 TUNE_PARAMETERS = ParameterTable([
     Param("controller", "string", "nn_pipd", "the controller to tune", choices=tuple(CONTROLLERS)),
-    Param("population", "integer", 100, "COOA population N (the paper: 100)", range=(2, 1_000_000)),
-    Param("iterations", "integer", 500, "COOA iterations including the initial population (the paper: "
-          "500); a run makes population x iterations evaluations", range=(1, 1_000_000)),
+    *[p for p in _coot_parameters() if p.name in ("population", "iterations")],
     Param("seed", "integer", 1, "seed of COOA's random generator", range=(0, 2 ** 63 - 1)),
     Param("output_dir", "string", "runs/tune", "directory of the run's files", check=_non_empty),
-    Param("resume", "bool", False, "continue from output_dir's checkpoint (refused if the configuration "
-          "differs)"),
-    Param("scenarios", "string_array", list(TRAINING_SCENARIOS), "training scenarios; the cost is the sum "
-          "over them", check=_non_empty),
+    Param("resume", "bool", False, "continue from output_dir's checkpoint (refused if the "
+          "configuration differs)"),
+    Param("scenarios", "string_array", list(TRAINING_SCENARIOS), "training scenarios; the cost is "
+          "the sum over them", check=_non_empty),
     Param("scenarios_file", "string", "", "scenario definitions ('' = the built-in scenarios.yaml)"),
     Param("bounds_file", "string", "", "overrides of the search bounds (nn_pid_controller.bounds)"),
     Param("arm_params_file", "string", "", "the controller's nominal model ('' = the defaults)"),
     Param("rho", "double", RHO, "weight of the torque sign changes in the cost (eq. 133)",
           range=(0.0, math.inf)),
-    Param("derivative_start", "string", DEFAULT_DERIVATIVE_START, "error history before the first step "
-          "(nn_pid_controller.controllers.DERIVATIVE_START)", choices=DERIVATIVE_START),
-    Param("leader_selection", "string", "index", "COOA: a member's leader by the original code's index "
-          "rule (index) or drawn at random per member and iteration, as the paper says (random)",
-          choices=("index", "random")),
-    Param("leader_evaluation", "string", "sequential", "COOA: leader trials one at a time as COOT.m "
-          "(sequential) or all around the same global best in one batch (batch)",
-          choices=("sequential", "batch")),
-    Param("gbest_update", "string", "original", "COOA: the global best the leaders circle is updated by "
-          "leader trials only (original) or by every evaluation (all: the paper's 'population's best')",
-          choices=("original", "all")),
-    Param("reflection", "string", "origin", "COOA eq. 130: -gBest reflects through the origin (origin) or "
-          "through the centre of the box (center)", choices=("origin", "center")),
-    Param("initial_groups", "string", "original", "COOA: leaders and members drawn separately (original) "
-          "or the best initial points become the leaders (sorted: the paper's text)",
-          choices=("original", "sorted")),
+    Param("derivative_start", "string", DEFAULT_DERIVATIVE_START, "error history before the first "
+          "step (nn_pid_controller.controllers.DERIVATIVE_START)", choices=DERIVATIVE_START),
+    *[p for p in _coot_parameters() if p.name not in ("population", "iterations")],
     Param("server_wait", "double", 3.0, "seconds to wait for an episode server before starting one "
           "in-process", range=(0.0, 3600.0)),
-    Param("min_servers", "integer", 1, "wait up to server_wait seconds for this many episode servers "
-          "before the first batch (fewer by then: go on with those; more join between batches anyway)",
-          range=(1, 1000)),
-    Param("call_timeout", "double", 120.0, "seconds a server may take for its share of a batch before "
-          "it is set aside", range=(0.0, math.inf), exclusive_low=True),
+    Param("min_servers", "integer", 1, "wait up to server_wait seconds for this many episode "
+          "servers before the first batch", range=(1, 1000)),
+    Param("call_timeout", "double", 120.0, "seconds a server may take for its share of a batch "
+          "before it is set aside", range=(0.0, math.inf), exclusive_low=True),
     Param("record", "bool", True, "write tuning.mcap at the end"),
 ])
 
-#: The COOA options that are tune parameters (Coot keyword arguments).
-COOA_OPTIONS = ("leader_selection", "leader_evaluation", "gbest_update", "reflection", "initial_groups")
+#: The COOA readings that are tune parameters (CootOptions fields with choices).
+COOA_OPTIONS = tuple(f.name for f in CootOptions.fields() if "choices" in f.metadata)
 
 
-@dataclass
-class TuneConfig:
-    controller: str = "nn_pipd"
-    population: int = 100
-    iterations: int = 500
-    seed: int = 1
-    output_dir: str = "runs/tune"
-    resume: bool = False
-    scenarios: list = field(default_factory=lambda: list(TRAINING_SCENARIOS))
-    scenarios_file: str = ""
-    bounds_file: str = ""
-    arm_params_file: str = ""
-    rho: float = RHO
-    derivative_start: str = DEFAULT_DERIVATIVE_START
-    leader_selection: str = "index"
-    leader_evaluation: str = "sequential"
-    gbest_update: str = "original"
-    reflection: str = "origin"
-    initial_groups: str = "original"
-    server_wait: float = 3.0
-    min_servers: int = 1
-    call_timeout: float = 120.0
-    record: bool = True
-    command: str = ""
+class _TuneDerived:
+    def coot_options(self) -> CootOptions:
+        """The run's :class:`CootOptions`."""
+        return CootOptions(population=self.population, iterations=self.iterations,
+                           **{k: getattr(self, k) for k in COOA_OPTIONS})
 
-    @classmethod
-    def from_values(cls, values: dict) -> "TuneConfig":
-        v = TUNE_PARAMETERS.validate({k: values[k] for k in values if k in TUNE_PARAMETERS})
-        return cls(**v, command=values.get("command", ""))
+    @property
+    def command(self) -> str:
+        """The command line that reproduces the run."""
+        return default_command(self)
 
-    def validate(self):
-        return TUNE_PARAMETERS.validate({k: v for k, v in asdict(self).items() if k in TUNE_PARAMETERS})
+
+#: tune's configuration: one field per parameter of :data:`TUNE_PARAMETERS`.
+TuneConfig = TUNE_PARAMETERS.config_class("TuneConfig", base=_TuneDerived)
 
 
 @dataclass
@@ -155,8 +135,7 @@ class TuningSetup:
 
 
 def resolve(cfg: TuneConfig) -> TuningSetup:
-    """Validate ``cfg`` and resolve it; ``ConfigError`` naming the parameter on bad input."""
-    cfg.validate()
+    """Resolve ``cfg`` (validated when it was built); ``ConfigError`` naming the parameter."""
     spec = get_spec(cfg.controller)
     try:
         space = controller_search_space(spec, cfg.bounds_file)
@@ -227,7 +206,7 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None, setup: T
     parameter units); ``on_iteration(row)`` is called after every iteration with the row just appended
     to ``progress.jsonl``. Returns the final result dict. Pure Python (no rclpy)."""
     setup = setup or resolve(cfg)
-    spec, space = setup.spec, setup.space
+    space = setup.space
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     ckpt = out / CHECKPOINT
@@ -235,8 +214,7 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None, setup: T
     def fun(U):
         return np.asarray(evaluate(space.to_params(U)), dtype=np.float64)
 
-    opt = Coot(fun, space.search_bounds, population=cfg.population, iterations=cfg.iterations, seed=cfg.seed,
-               **{k: getattr(cfg, k) for k in COOA_OPTIONS})
+    opt = Coot(fun, space.search_bounds, options=cfg.coot_options(), rng=cfg.seed)
     wall_before = 0.0
     if cfg.resume and ckpt.is_file():
         try:
@@ -281,7 +259,7 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None, setup: T
         _write_history(out / "history.csv", opt.history, cfg.population)
         _write_gains(out / "best_gains.yaml", cfg, best_x, opt.best_cost, opt.nit)
         _atomic_write(ckpt, pickle.dumps({"version": CHECKPOINT_VERSION, "digest": setup.digest,
-                                          "resolved": setup.resolved, "config": asdict(cfg),
+                                          "resolved": setup.resolved, "config": cfg.as_dict(),
                                           "optimizer": opt.get_state(), "wall_s": wall_before + elapsed}))
         log(f"[{cfg.controller}] iter {opt.nit}/{cfg.iterations}  best {opt.best_cost:.6e}  "
             f"evals {opt.nfev}  {rate:,.0f} evals/s  ({now - it_start:.2f} s/iter)  ETA {_fmt_time(eta)}")
@@ -319,7 +297,7 @@ def _truncate_progress(path, n):
 def _config_yaml(cfg, setup):
     import yaml
 
-    d = {k: v for k, v in asdict(cfg).items()}
+    d = cfg.as_dict()
     d["config_digest"] = setup.digest
     d["objective_digest"] = setup.objective_digest
     d["resolved"] = setup.resolved
@@ -339,7 +317,7 @@ def _write_gains(path, cfg, x, cost, iteration):
     header = {"tuned_by": "cooa_tuner tune", "controller": cfg.controller, "seed": cfg.seed,
               "population": cfg.population, "iterations": cfg.iterations, "iteration": int(iteration),
               "training_scenarios": list(cfg.scenarios), "training_cost": float(cost),
-              "command": cfg.command or default_command(cfg)}
+              "command": cfg.command}
     tmp = path.with_name(path.name + ".tmp")
     save_gains(tmp, cfg.controller, x, header, derivative_start=cfg.derivative_start)
     os.replace(tmp, path)
@@ -350,7 +328,7 @@ def default_command(cfg) -> str:
     differs from its default."""
     defaults = TUNE_PARAMETERS.defaults()
     main = ("controller", "population", "iterations", "seed", "output_dir")
-    d = asdict(cfg)
+    d = cfg.as_dict()
     names = list(main) + [k for k in d if k in defaults and k not in main and k != "resume" and d[k] != defaults[k]]
 
     def fmt(v):
@@ -376,8 +354,7 @@ class TunerNode(Node):
     def __init__(self, **kwargs):
         super().__init__("cooa_tuner", **kwargs)
         values = TUNE_PARAMETERS.declare(self)
-        self.cfg = TuneConfig(**values)
-        self.cfg.command = default_command(self.cfg)
+        self.cfg = TuneConfig.from_values(values)
         self.setup = resolve(self.cfg)
         from .tuning_recording import progress_message
 

@@ -1,15 +1,11 @@
 """The recording of a tuning run, ``<output_dir>/tuning.mcap``, and the live progress message.
 
-:func:`record_tuning_run` writes, with :mod:`manipulator_recording`:
-
-* ``/tuning/config`` (``std_msgs/msg/String``): the run's ``config.yaml``, once at log time 0;
-* ``/tuning/progress`` (``manipulator_interfaces/msg/TuningProgress``): one message per iteration from
-  ``progress.jsonl`` (:func:`progress_message`, the same builder ``tune`` publishes live with); its
-  ``stamp`` is the wall-clock time the iteration ended, its log time that time minus the end of the first
-  iteration, so the file has one time base from 0 (a player's timeline, ``replay``'s ``/clock``);
-* ``/best/<scenario>/...``: the best candidate's training episodes at the full rate (the episode topics
-  of ``manipulator_recording.episodes``, simulated time from 0), re-run with the engine;
-* a Metadata record ``tuning`` (controller, seed, population, iterations, best cost, evaluations, wall s).
+:func:`record_tuning_run` writes, with :mod:`manipulator_recording`, the run's ``config.yaml`` on
+``/tuning/config``, one ``/tuning/progress`` message per iteration from ``progress.jsonl``
+(:func:`progress_message`, the same builder ``tune`` publishes live with), the best candidate's
+training episodes re-run with the engine under ``/best/<scenario>/...``, and a ``tuning`` metadata
+record; one time base from 0 for the whole file. The topics and time stamps: ``docs/recording.md``,
+"Headless recordings: the topics of a live run".
 """
 from __future__ import annotations
 
@@ -26,12 +22,14 @@ CONFIG_TOPIC = topics.TUNING_CONFIG
 PROGRESS_TOPIC = topics.TUNING_PROGRESS
 EPISODES_ROOT = "best"
 
-__all__ = ["progress_message", "read_progress", "record_tuning_run", "CONFIG_TOPIC", "PROGRESS_TOPIC"]
+__all__ = ["progress_message", "read_progress", "record_tuning_run",
+           "CONFIG_TOPIC", "PROGRESS_TOPIC"]
 
 
 def progress_message(row, controller, iterations, parameter_names):
-    """A ``TuningProgress`` message from one row of ``progress.jsonl`` (what ``tune`` publishes live
-    and what ``tuning.mcap`` records)."""
+    """A ``TuningProgress`` message from one row of ``progress.jsonl`` (what ``tune`` publishes
+    live and what ``tuning.mcap`` records).
+    """
     from manipulator_interfaces.msg import TuningProgress
 
     msg = TuningProgress()
@@ -62,7 +60,8 @@ def read_progress(output_dir) -> list:
 
 
 def _run_settings(out: Path, result: dict) -> dict:
-    """rho, derivative start, scenarios file, arm file of the run: result.json, else config.yaml."""
+    """rho, derivative start, scenarios file, arm file of the run: result.json, else config.yaml.
+    """
     cfg = {}
     if (out / "config.yaml").is_file():
         import yaml
@@ -76,10 +75,11 @@ def _run_settings(out: Path, result: dict) -> dict:
                                                    "arm_params_file")}
 
 
-def record_tuning_run(output_dir, arm_params_file: str = "", path=None, *, rho=None, derivative_start=None,
-                      scenarios_file=None) -> Path:
-    """Write ``tuning.mcap`` (module docstring) of a finished tuning run; returns its path. The engine
-    settings default to those of the run (``result.json``, else ``config.yaml``)."""
+def record_tuning_run(output_dir, arm_params_file: str = "", path=None, *, rho=None,
+                      derivative_start=None, scenarios_file=None) -> Path:
+    """Write ``tuning.mcap`` (module docstring) of a finished tuning run; returns its path. The
+    engine settings default to those of the run (``result.json``, else ``config.yaml``).
+    """
     from std_msgs.msg import String
 
     from .engine import EpisodeEngine
@@ -104,13 +104,16 @@ def record_tuning_run(output_dir, arm_params_file: str = "", path=None, *, rho=N
     t0 = int(progress[0]["time_ns"]) if progress else 0
     path = Path(path or out / "tuning.mcap")
     with McapRecorder(path, overwrite=True) as rec:
-        rec.add_metadata("tuning", {k: result[k] for k in ("controller", "seed", "population", "iterations",
-                                                          "best_cost", "nfev", "wall_s") if k in result})
+        rec.add_metadata("tuning",
+                         {k: result[k] for k in ("controller", "seed", "population", "iterations",
+                                                 "best_cost", "nfev", "wall_s")
+                          if k in result})
         cfg = String()
         cfg.data = (out / "config.yaml").read_text() if (out / "config.yaml").is_file() else ""
         rec.write(CONFIG_TOPIC, cfg, 0, 0)
         for row in progress:
-            msg = progress_message(row, result["controller"], result["iterations"], result["parameter_names"])
+            msg = progress_message(row, result["controller"], result["iterations"],
+                                   result["parameter_names"])
             lt = max(int(row["time_ns"]) - t0, 0)
             rec.write(PROGRESS_TOPIC, msg, lt, lt)
         write_batch(rec, batch, prefix_root=EPISODES_ROOT)

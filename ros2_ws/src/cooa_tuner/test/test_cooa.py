@@ -1,4 +1,6 @@
-"""Tests of cooa_tuner.cooa (the Coot Optimization Algorithm).  The whole file runs in a few seconds."""
+"""Tests of cooa_tuner.cooa (the Coot Optimization Algorithm). The whole file runs in a few
+seconds.
+"""
 import pickle
 
 import numpy as np
@@ -25,7 +27,8 @@ def shifted_sphere(X):
 
 
 def shifted_positive(X):
-    """Optimum at 3.21 in a box [0, 10] that does not contain -x*: eq. 130 trials get clipped at 0."""
+    """Optimum at 3.21 in a box [0, 10] that does not contain -x*: eq. 130 trials get clipped at 0.
+    """
     return np.sum((X - 3.21) ** 2, axis=1)
 
 
@@ -51,11 +54,12 @@ class Recorder:
 #   rastrigin   [-5.12,5.12]^5: median 5.7e-03, worst 4.2e+00
 #   shifted     [-5, 5]^5     : median 3.0e-05, worst 2.2e-04
 #   shifted_pos [0, 10]^5     : median 2.3e-05, worst 2.6e-04
-# (for comparison, 3000 uniform random points give medians of about 730, 22, 2.0, 1.8).  The test runs
-# seeds 0..9 and asserts the median at 30-180x and the worst at 2.4-80x the values above (rastrigin's
-# worst, 10, is the tightest: still half the random-search median), so it checks that the algorithm
-# works, not one bit pattern.  The shifted functions end ~1e7x worse than a sphere at the origin in
-# the same [-5, 5]^5 box (3e-5 vs 1e-12 median over 30 seeds): the origin bias of eq. 130 (-gBest).
+# (for comparison, 3000 uniform random points give medians of about 730, 22, 2.0, 1.8). The
+# test runs seeds 0..9 and asserts the median at 30-180x and the worst at 2.4-80x the values
+# above (rastrigin's worst, 10, is the tightest: still half the random-search median), so it
+# checks that the algorithm works, not one bit pattern.  The shifted functions end ~1e7x worse
+# than a sphere at the origin in the same [-5, 5]^5 box (3e-5 vs 1e-12 median over 30 seeds): the
+# origin bias of eq. 130 (-gBest).
 QUALITY = [
     ("sphere", sphere, [(-100.0, 100.0)] * 5, 1e-7, 1e-3),
     ("rastrigin", rastrigin, [(-5.12, 5.12)] * 5, 1.0, 10.0),
@@ -64,9 +68,11 @@ QUALITY = [
 ]
 
 
-@pytest.mark.parametrize("name,fun,bounds,median_max,worst_max", QUALITY, ids=[q[0] for q in QUALITY])
+@pytest.mark.parametrize("name,fun,bounds,median_max,worst_max", QUALITY,
+                         ids=[q[0] for q in QUALITY])
 def test_quality_on_standard_functions(name, fun, bounds, median_max, worst_max):
-    finals = np.array([minimize(fun, bounds, population=30, iterations=100, seed=s).fun for s in range(10)])
+    finals = np.array([minimize(fun, bounds, population=30, iterations=100, seed=s).fun
+                       for s in range(10)])
     assert np.median(finals) < median_max, finals
     assert finals.max() < worst_max, finals
 
@@ -76,9 +82,11 @@ def test_shifted_sphere_finds_the_shift_not_the_origin():
     np.testing.assert_allclose(res.x, SHIFT, atol=0.05)
 
 
-@pytest.mark.parametrize("options", [dict(leader_selection="random"), dict(leader_evaluation="batch"),
-                                     dict(gbest_update="all"), dict(initial_groups="sorted"),
-                                     dict(reflection="center")], ids=lambda o: "-".join(o.values()))
+@pytest.mark.parametrize("options",
+                         [dict(leader_selection="random"), dict(leader_evaluation="batch"),
+                          dict(gbest_update="all"), dict(initial_groups="sorted"),
+                          dict(reflection="center")],
+                         ids=lambda o: "-".join(o.values()))
 def test_variants_also_optimize(options):
     finals = [minimize(shifted_positive, [(0.0, 10.0)] * 5, population=30, iterations=100, seed=s,
                        **options).fun for s in range(5)]
@@ -87,9 +95,10 @@ def test_variants_also_optimize(options):
 
 # ---------------------------------------------------------------------------- a scalar reference
 def _reference(fun, bounds, N, G, seed):
-    """The authors' COOT.m loop, written one coot at a time and one evaluation at a time, but drawing
-    its random numbers in the block order of cooa.py (default options).  Agreement checks that the
-    vectorized moves, the batched member evaluation and the swap order are the original's."""
+    """The authors' COOT.m loop, written one coot at a time and one evaluation at a time, but
+    drawing its random numbers in the block order of cooa.py (default options). Agreement checks
+    that the vectorized moves, the batched member evaluation and the swap order are the original's.
+    """
     rng = np.random.default_rng(seed)
     b = np.asarray(bounds, float)
     lo, hi = b[:, 0], b[:, 1]
@@ -174,8 +183,9 @@ def test_same_seed_same_result_different_seed_different():
     assert not np.array_equal(a.x, c.x) and not np.array_equal(a.history, c.history)
 
 
-@pytest.mark.parametrize("options", [{}, dict(leader_evaluation="batch", leader_selection="random"),
-                                     dict(gbest_update="all", initial_groups="sorted", reflection="center")],
+@pytest.mark.parametrize("options",
+                         [{}, dict(leader_evaluation="batch", leader_selection="random"),
+                          dict(gbest_update="all", initial_groups="sorted", reflection="center")],
                          ids=["default", "batch-random", "all-sorted-center"])
 def test_resume_from_checkpoint_equals_uninterrupted_run(options):
     kw = dict(population=20, iterations=30, seed=5, **options)
@@ -197,13 +207,15 @@ def test_resume_from_checkpoint_equals_uninterrupted_run(options):
     assert resumed.nit == full.nit == 30 and resumed.nfev == full.nfev
     assert np.array_equal(resumed.x, full.x) and resumed.fun == full.fun
     assert np.array_equal(resumed.history, full.history)
-    assert np.array_equal(resumed.leaders, full.leaders) and np.array_equal(resumed.members, full.members)
+    assert (np.array_equal(resumed.leaders, full.leaders)
+            and np.array_equal(resumed.members, full.members))
 
 
 @pytest.mark.parametrize("leader_evaluation", ["sequential", "batch"])
 def test_resume_mid_iteration_with_a_pending_batch(leader_evaluation):
     """Snapshot at every ask/tell point of one run (including with a batch asked but not told),
-    restore each into a fresh optimizer and finish it: all end exactly where the original run ends."""
+    restore each into a fresh optimizer and finish it: all end exactly where the original run ends.
+    """
     bounds = [(-5.0, 5.0)] * 5
     kw = dict(population=12, iterations=6, seed=11, leader_evaluation=leader_evaluation)
 
@@ -230,7 +242,8 @@ def test_state_is_plain_and_holds_rng_state():
     opt = Coot(sphere, [(-1.0, 1.0)] * 3, population=10, iterations=5, seed=0)
     opt.step()
     st = opt.get_state()
-    for key in ("members", "member_costs", "leaders", "leader_costs", "gbest", "gbest_cost", "nit", "rng"):
+    for key in ("members", "member_costs", "leaders", "leader_costs", "gbest",
+                "gbest_cost", "nit", "rng"):
         assert key in st
     assert st["rng"]["state"] == opt.rng.bit_generator.state
     assert pickle.loads(pickle.dumps(st))["nit"] == 1
@@ -245,7 +258,8 @@ def test_set_state_rejects_other_configuration():
     with pytest.raises(ValueError, match="bounds"):
         Coot(sphere, [(-2.0, 1.0)] * 3, population=10, iterations=5).set_state(st)
     with pytest.raises(ValueError, match="leader_selection"):
-        Coot(sphere, [(-1.0, 1.0)] * 3, population=10, iterations=5, leader_selection="random").set_state(st)
+        Coot(sphere, [(-1.0, 1.0)] * 3, population=10, iterations=5,
+             leader_selection="random").set_state(st)
     with pytest.raises(ValueError):
         Coot(sphere, [(-1.0, 1.0)] * 3, population=10, iterations=5).set_state({"version": -1})
 
@@ -256,7 +270,8 @@ def test_bounds_respected_by_every_evaluated_point(leader_evaluation):
     # A box that excludes the origin (so -gBest of eq. 130 is clipped), with one fixed dimension.
     bounds = np.array([(1.0, 3.0), (-4.0, -2.0), (0.5, 0.5), (10.0, 20.0), (-1e-3, 1e-3)])
     rec = Recorder(sphere)
-    res = minimize(rec, bounds, population=20, iterations=40, seed=2, leader_evaluation=leader_evaluation)
+    res = minimize(rec, bounds, population=20, iterations=40, seed=2,
+                   leader_evaluation=leader_evaluation)
     X = np.concatenate(rec.batches)
     assert np.all(X >= bounds[:, 0]) and np.all(X <= bounds[:, 1])
     assert np.all(X[:, 2] == 0.5)
@@ -278,7 +293,8 @@ def test_nfev_counts_rows_and_batches_are_whole_groups(leader_evaluation):
         assert rec.rows == N * G
         assert sizes == [N] + [NM, NL] * (G - 1)
     else:
-        # speculative: every remaining leader's trial in one batch, again after each improvement of g
+        # speculative: every remaining leader's trial in one batch, again
+        # after each improvement of g
         assert rec.rows == res.nfev_total >= res.nfev
         iterations, cur = [], None
         for b in sizes[1:]:
@@ -291,7 +307,8 @@ def test_nfev_counts_rows_and_batches_are_whole_groups(leader_evaluation):
         for leader_batches in iterations:
             # the first batch holds every leader; each later one the leaders after an improvement
             assert leader_batches[0] == NL and 1 <= len(leader_batches) <= NL
-            assert all(later < earlier for earlier, later in zip(leader_batches, leader_batches[1:]))
+            assert all(later < earlier
+                       for earlier, later in zip(leader_batches, leader_batches[1:]))
         assert len(sizes) < 1 + (G - 1) * (1 + NL)      # fewer calls than one trial at a time
     assert all(b.dtype == np.float64 and b.flags.c_contiguous for b in rec.batches)
 
@@ -312,7 +329,8 @@ def test_leader_index_rule_and_random_selection():
     assert opt.n_leaders == 10
     # member i (1-based) follows leader 1 + mod(i, 10) (1-based), i.e. 0-based (i mod 10)
     assert np.array_equal(opt._pending_leader_of, np.arange(1, 91) % 10)
-    rnd = Coot(None, [(-1.0, 1.0)] * 2, population=100, iterations=3, seed=0, leader_selection="random")
+    rnd = Coot(None, [(-1.0, 1.0)] * 2, population=100, iterations=3, seed=0,
+               leader_selection="random")
     rnd.tell(sphere(rnd.ask()))
     rnd.ask()
     k = rnd._pending_leader_of
@@ -320,13 +338,15 @@ def test_leader_index_rule_and_random_selection():
 
 
 def test_x0_is_evaluated_first():
-    res = minimize(shifted_sphere, [(-5.0, 5.0)] * 5, population=10, iterations=3, seed=0, x0=SHIFT)
+    res = minimize(shifted_sphere, [(-5.0, 5.0)] * 5, population=10,
+                   iterations=3, seed=0, x0=SHIFT)
     assert res.history[0] == 0.0 and res.fun == 0.0 and np.array_equal(res.x, SHIFT)
 
 
 def test_callback_every_iteration_and_stop():
     seen = []
-    minimize(sphere, [(-1.0, 1.0)] * 2, population=10, iterations=8, seed=0, callback=lambda r: seen.append(r.nit))
+    minimize(sphere, [(-1.0, 1.0)] * 2, population=10, iterations=8, seed=0,
+             callback=lambda r: seen.append(r.nit))
     assert seen == list(range(1, 9))
 
     def stop(r):
@@ -362,15 +382,16 @@ def test_non_finite_costs_are_worst():
 
 
 def test_all_costs_non_finite_does_not_crash():
-    res = minimize(lambda X: np.full(X.shape[0], np.nan), [(2.0, 3.0)] * 2, population=10, iterations=5, seed=0)
+    res = minimize(lambda X: np.full(X.shape[0], np.nan), [(2.0, 3.0)] * 2,
+                   population=10, iterations=5, seed=0)
     assert not res.success and res.fun == np.inf and "finite" in res.message
     assert np.all((res.x >= 2.0) & (res.x <= 3.0))
 
 
 # ---------------------------------------------------------------------------- input validation
 @pytest.mark.parametrize("bounds", [
-    [(0.0, 1.0, 2.0)], [0.0, 1.0], [], [[(0.0, 1.0)]], [(1.0, 0.0)], [(0.0, np.inf)], [(np.nan, 1.0)],
-    [("a", "b")],
+    [(0.0, 1.0, 2.0)], [0.0, 1.0], [], [[(0.0, 1.0)]], [(1.0, 0.0)], [(0.0, np.inf)],
+    [(np.nan, 1.0)], [("a", "b")],
 ], ids=["3cols", "1d", "empty", "3d", "lo>hi", "inf", "nan", "text"])
 def test_bad_bounds(bounds):
     with pytest.raises(ValueError):
@@ -381,7 +402,8 @@ def test_bad_bounds(bounds):
     dict(population=1), dict(population=0), dict(population=2.5), dict(population=True),
     dict(iterations=0), dict(iterations=-3), dict(leader_fraction=0.0), dict(leader_fraction=1.0),
     dict(leader_selection="best"), dict(leader_evaluation="parallel"), dict(gbest_update="x"),
-    dict(reflection="mirror"), dict(initial_groups="x"), dict(x0=[5.0, 0.0]), dict(x0=[0.0, 0.0, 0.0]),
+    dict(reflection="mirror"), dict(initial_groups="x"), dict(x0=[5.0, 0.0]),
+    dict(x0=[0.0, 0.0, 0.0]),
 ])
 def test_bad_parameters(kwargs):
     with pytest.raises(ValueError):
@@ -414,4 +436,5 @@ def test_ask_tell_misuse():
         opt.ask()
 
 
-# The compare_optimizers smoke test moved with the tool to ros2_ws/src/cooa_study/test/test_compare_optimizers.py.
+# The compare_optimizers smoke test moved with the tool to
+# ros2_ws/src/cooa_study/test/test_compare_optimizers.py.

@@ -101,13 +101,27 @@ def test_batch_rows_are_independent_and_deterministic():
     np.testing.assert_allclose(a.total_cost, a.itse.sum(1) + RHO * a.sign_changes.sum(1), rtol=1e-15)
 
 
-def test_divergence_is_reported_not_raised():
-    # a huge derivative gain makes the 1 kHz loop unstable (d h >> 2)
+def test_a_safety_limit_is_reported_and_divergence_ends_the_episode():
+    # a huge derivative gain makes the 1 kHz loop unstable (d h >> 2): within the torque limit it
+    # chatters at the limit and passes max_velocity = 100 rad/s, a safety limit, not divergence
     x = np.array([400.0, 0.0, 1e5, 0.0] * 3)
-    res = EpisodeEngine("pid", short(["train_ic1"], 2.0)).evaluate(np.stack([x, PID]))
-    assert res.diverged[0, 0] and not res.diverged[1, 0]
-    assert res.cost[0, 0] == np.inf and np.isfinite(res.cost[1, 0])
-    assert res.steps[0, 0] < 2000 and res.steps[1, 0] == 2000
+    sc = short(["train_ic1"], 2.0)
+    res = EpisodeEngine("pid", sc).evaluate(np.stack([x, PID]))
+    assert not res.diverged.any() and (res.steps == 2000).all() and np.isfinite(res.cost).all()
+    assert res.over_limit[0, 0] and not res.over_limit[1, 0] and res.limit_step[1, 0] == -1
+    j = res.limit_joint[0, 0]
+    assert res.peak_velocity[0, 0, j] > 100.0 and res.saturated_share[0, 0, j] > 0.9
+    assert res.cost[0, 0] > 1e3 * res.cost[1, 0]
+    # the first study's rule: the safety limit ends the episode (cost +inf)
+    sc[0].safety_stop = True
+    old = EpisodeEngine("pid", sc).evaluate(np.stack([x, PID]))
+    assert old.diverged[0, 0] and old.cost[0, 0] == np.inf and old.steps[0, 0] == res.limit_step[0, 0]
+    assert not old.diverged[1, 0] and old.cost[1, 0] == res.cost[1, 0]
+    # without a torque limit the same gains diverge: past one radian per step (1000 rad/s)
+    sc[0].safety_stop, sc[0].torque_limit = False, 1e12
+    div = EpisodeEngine("pid", sc).evaluate(x)
+    assert div.diverged[0, 0] and div.cost[0, 0] == np.inf and div.steps[0, 0] < 2000
+    assert div.peak_velocity[0, 0].max() <= 1000.0   # the valid states before the step past it
 
 
 def test_bad_input():
@@ -172,8 +186,12 @@ def test_diverging_lanes_do_not_disturb_their_group():
     """40 candidates (three lane groups per scenario, the last one padded) of which every 7th
     diverges early: every candidate's result equals its result alone in the batch (a diverged lane
     is masked and restarted, the padding never counts), the diverged ones cost +inf after fewer steps
-    than the others."""
-    eng = EpisodeEngine("pid", short(["train_ic1", "train_ic2"], 1.0))
+    than the others. (The episodes end at the safety limit here, the first study's rule: the
+    masking is the same as for divergence.)"""
+    scs = short(["train_ic1", "train_ic2"], 1.0)
+    for sc in scs:
+        sc.safety_stop = True
+    eng = EpisodeEngine("pid", scs)
     rng = np.random.default_rng(4)
     X = PID * rng.uniform(0.7, 1.3, size=(40, 12))
     bad = np.arange(40) % 7 == 3
@@ -241,10 +259,11 @@ def test_the_lane_kernel_is_simd_code():
     eng = EpisodeEngine("nn_pid", short(["train_ic1"], 0.01))
     P = eng._pack(np.zeros((1, eng.spec.dim)))
     z3, z6 = np.zeros((1, 1, 3)), np.zeros((1, 1, 6))
-    out = (np.zeros((1, 3)), np.zeros(1, np.int64), np.zeros((1, 3)), np.zeros(1, np.bool_), np.zeros(1, np.int64))
+    out = (np.zeros((1, 3)), np.zeros(1, np.int64), np.zeros((1, 3)), np.zeros(1, np.bool_), np.zeros(1, np.int64),
+           np.zeros((1, 3, 3)), np.zeros((1, 2)))
     run_group(0, 0, 1, 1, eng.spec.cid, P, eng.state0, eng.x0, eng.arm_plant, eng.dist, eng.torque_limit,
-              eng.max_velocity, eng.n_steps, eng.q_ref, eng.qdd_ref, eng.arm_nom_vec, eng.h, False,
-              *out, z6, z3, z3.copy(), z3.copy())
+              eng.max_velocity, eng.stop_velocity, eng.n_steps, eng.q_ref, eng.qdd_ref, eng.arm_nom_vec, eng.h,
+              eng.loop, eng.ctrl_n, eng.age, eng.ring, False, *out, z6, z3, z3.copy(), z3.copy())
     assert out[4][0] == 10
     asm = "\n".join(run_group.inspect_asm().values())
     op = r"(?:mul|add|sub|div|f[n]?m(?:add|sub)\w*)"

@@ -13,6 +13,13 @@ scenarios:
     disturbance: {amplitude: 1.0, omega: 100.0, start: 2.0, end: 6.0}
     payload_scale: 1.1
     duration: 2.2
+  loop_check:
+    initial_position: [0.2, -0.5, -0.8]
+    duration: 1.2
+    delay_steps: 1
+    miss_rate: 0.3
+    stamp_jitter_ms: 0.3
+    loop_seed: 7
 """
 
 
@@ -23,14 +30,14 @@ def scenarios_file(tmp_path_factory):
     return p
 
 
-def evaluate(gains, backend, scenarios_file, tmp_path):
+def evaluate(gains, backend, scenarios_file, tmp_path, scenario="graph_check"):
     out = tmp_path / f"{backend}.json"
     p = subprocess.run(["ros2", "run", "cooa_tuner", "evaluate", "--ros-args", "-p", f"gains_file:={gains}",
-                        "-p", "scenarios:=[graph_check]", "-p", f"backend:={backend}",
+                        "-p", f"scenarios:=[{scenario}]", "-p", f"backend:={backend}",
                         "-p", f"scenarios_file:={scenarios_file}", "-p", f"output:={out}"],
                        capture_output=True, text=True, timeout=240)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
-    return json.loads(out.read_text())["scenarios"]["graph_check"]
+    return json.loads(out.read_text())["scenarios"][scenario]
 
 
 @pytest.mark.parametrize("controller", ["nn_pipd", "nn_pid", "elnn_pid", "pid"])
@@ -46,6 +53,25 @@ def test_graph_itse_equals_engine(controller, scenarios_file, tmp_path):
     for a, b in zip(g["max_abs_error"], e["max_abs_error"]):
         assert a == pytest.approx(b, rel=1e-9)
     assert e["itse"] > 1e-5            # not a trivial episode: the offset and mass change cost
+    for key in ("peak_velocity", "peak_torque", "saturated_share"):
+        assert g[key] == pytest.approx(e[key], rel=1e-9, abs=1e-12), key
+    assert (g["over_limit"], g["limit_time"], g["limit_joint"]) == \
+        (e["over_limit"], e["limit_time"], e["limit_joint"])
+
+
+@pytest.mark.parametrize("controller", ["nn_pipd", "pid"])
+def test_the_loop_model_runs_alike_in_the_graph_and_the_engine(controller, scenarios_file, tmp_path):
+    """A command delay, late answers and jittered stamps (manipulator_sim.loop) played by the
+    lockstep plant give the engine's numbers; the same scenario without them gives others."""
+    from nn_pid_controller.gains import default_gains_path
+
+    gains = str(default_gains_path(controller))
+    g = evaluate(gains, "graph", scenarios_file, tmp_path, "loop_check")
+    e = evaluate(gains, "engine", scenarios_file, tmp_path, "loop_check")
+    assert g["steps"] == e["steps"] == 1200
+    assert g["itse"] == pytest.approx(e["itse"], rel=1e-9)
+    assert g["sign_changes"] == e["sign_changes"]
+    assert g["peak_velocity"] == pytest.approx(e["peak_velocity"], rel=1e-9)
 
 
 OTHER_PATHS = """

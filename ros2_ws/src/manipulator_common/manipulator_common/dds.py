@@ -1,26 +1,22 @@
-"""ROS_DOMAIN_IDs for the project's own processes: inside ROS 2's safe range, one range per purpose.
+"""ROS_DOMAIN_IDs for the project's own processes: in ROS 2's safe range, one range per purpose.
 
 On Linux, ROS 2 documents domain IDs 0-101 as safe (higher ones can collide with the ephemeral
-ports DDS derives from them). Test sessions, the demo, the study and the benchmarks each draw from a
-range of their own, so parallel runs on one machine do not hear each other:
-
-=========  ========  =====================================================
-purpose    IDs       used by
-=========  ========  =====================================================
-test       1-79      ``make test`` (the Makefile computes the same range)
-demo       80-89     ``make demo``
-study      90-99     ``ros2 run cooa_study reproduce`` (``make reproduce``)
-bench      100-101   ``tools/bench_plant``, ``tools/soak``
-=========  ========  =====================================================
-
-An explicit ``ROS_DOMAIN_ID`` in the environment always wins.
+ports DDS derives from them). Test sessions, the demo, the study and the benchmarks each draw from
+a range of their own (:data:`RANGES`), so parallel runs on one machine do not hear each other. An
+explicit ``ROS_DOMAIN_ID`` in the environment always wins.
 """
 from __future__ import annotations
 
 import os
 
 SAFE_DOMAIN_IDS = range(0, 102)
-RANGES = {"test": (1, 79), "demo": (80, 89), "study": (90, 99), "bench": (100, 101)}
+#: ``purpose: (first, last)`` domain ID, both included.
+RANGES = {
+    "test": (1, 79),      # make test (the Makefile computes the same range)
+    "demo": (80, 89),     # make demo
+    "study": (90, 99),    # ros2 run cooa_study reproduce (make reproduce)
+    "bench": (100, 101),  # tools/bench_plant, tools/soak
+}
 
 
 def domain_id(purpose: str, pid: int | None = None) -> int:

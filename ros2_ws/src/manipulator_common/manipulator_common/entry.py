@@ -21,7 +21,7 @@ EXECUTABLES = {
     "evaluate": "cooa_tuner.evaluate",
     "record": "manipulator_recording.record",
     "replay": "manipulator_recording.replay",
-    "foxglove_bridge": "manipulator_sim.foxglove_bridge",
+    "foxglove_bridge": "manipulator_foxglove.bridge_node",
     "report": "cooa_study.report",
     "reproduce": "cooa_study.reproduce",
     "compare_optimizers": "cooa_study.compare_optimizers",

@@ -1,21 +1,11 @@
 """ROS 2 message definitions from the ament index, type hashes and type names.
 
-**Definition text** (``ros2msg``), exactly as rosbag2's ``LocalMessageDefinitionSource`` builds it: the
-type's ``.msg`` file, then for each dependency not yet included (sorted, depth first) a line of 80
-``=``, a line ``MSG: <dep>`` with the dependency spelled as in the referring ``.msg``
-(``std_msgs/Header``), and that type's ``.msg`` text. The ``.msg`` files are found through the ament
-index: the ``AMENT_PREFIX_PATH`` prefixes' ``share/<pkg>/msg/``, and the venv's own prefix (the ROS
-wheels install one there).
-
-The dependencies of a ``.msg`` are the field types that are not primitive. rosbag2 finds them with a
-regular expression and a list of primitives that lacks ``wstring`` (so a ``wstring`` field becomes a
-dependency ``pkg/wstring`` that does not exist). Here each field line is parsed: the first token of a
-line that is not empty or a comment, without its array suffix (``T[]``, ``T[N]``, ``T[<=N]``) and string
-bound (``string<=N``, ``wstring<=N``), is a dependency unless it is one of :data:`PRIMITIVE_TYPES`, the
-complete list of the ROS 2 ``.msg`` primitives.
-
-Who uses it: MCAP recording (``manipulator_recording.msgdefs`` re-exports it for the schemas) and the
+The definition text (``ros2msg``) is exactly what rosbag2's ``LocalMessageDefinitionSource`` builds
+(the ``.msg`` files from the ``AMENT_PREFIX_PATH`` prefixes and the venv's own), except that each
+field line is parsed against the complete :data:`PRIMITIVE_TYPES`, so ``wstring`` fields work. Used
+by MCAP recording (``manipulator_recording.msgdefs`` re-exports it for the schemas) and the
 Foxglove bridge (the channels' schemas). Errors are :class:`DefinitionError` (a ``ValueError``).
+The format in detail: ``docs/recording.md``, "File format" ("Definition text").
 """
 from __future__ import annotations
 
@@ -28,8 +18,9 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Optional
 
-__all__ = ["DefinitionError", "PRIMITIVE_TYPES", "normalize_type_name", "split_type", "msg_dependencies",
-           "message_definition", "type_hash", "import_message_class", "clear_caches"]
+__all__ = ["DefinitionError", "PRIMITIVE_TYPES", "normalize_type_name", "split_type",
+           "msg_dependencies", "message_definition", "type_hash", "import_message_class",
+           "clear_caches"]
 
 
 class DefinitionError(ValueError):
@@ -40,14 +31,10 @@ def _os_error_text(exc: OSError) -> str:
     return f"{exc.strerror or exc}" + (f" (errno {exc.errno})" if exc.errno else "")
 
 
-__all__ = ["PRIMITIVE_TYPES", "normalize_type_name", "split_type", "msg_dependencies", "message_definition",
-           "type_hash", "import_message_class", "clear_caches", "DEFAULT_QOS", "qos_from_rclpy",
-           "qos_profiles_yaml", "parse_qos_yaml", "qos_to_rclpy", "replay_qos"]
-
 #: Every primitive type of a ROS 2 ``.msg`` field (rosidl_adapter's PRIMITIVE_TYPES).
 PRIMITIVE_TYPES = frozenset({
-    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
-    "int64", "uint64", "string", "wstring"})
+    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32",
+    "uint32", "int64", "uint64", "string", "wstring"})
 
 _NAME_RE = r"[a-zA-Z][a-zA-Z0-9_]*"
 _TYPE2_RE = re.compile(rf"^({_NAME_RE})/({_NAME_RE})$")
@@ -56,11 +43,13 @@ _TYPE_TOKEN_RE = re.compile(r"^[a-zA-Z][a-zA-Z0-9_/]*$")
 _MAX_DEPTH = 50
 
 
-# =====================================================================================================
+# =================================================================================================
 # type names
-# =====================================================================================================
+# =================================================================================================
 def normalize_type_name(type_name) -> str:
-    """``pkg/msg/Type`` from ``pkg/msg/Type``, ``pkg/Type``, ``pkg.msg.Type`` or a message class/instance."""
+    """``pkg/msg/Type`` from ``pkg/msg/Type``, ``pkg/Type``, ``pkg.msg.Type`` or a message
+    class/instance.
+    """
     if not isinstance(type_name, str):
         cls = type_name if isinstance(type_name, type) else type(type_name)
         parts = getattr(cls, "__module__", "").split(".")
@@ -93,9 +82,9 @@ def import_message_class(type_name: str):
         raise DefinitionError(f"message type '{type_name}' is not importable ({exc})") from None
 
 
-# =====================================================================================================
+# =================================================================================================
 # the ament index
-# =====================================================================================================
+# =================================================================================================
 def _ament_prefixes() -> list:
     prefixes = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
     if sys.prefix not in prefixes:  # the ROS wheels install an ament prefix into the venv itself
@@ -125,15 +114,17 @@ def _interface_file(pkg: str, ns: str, name: str, ext: str) -> Optional[Path]:
 
 
 def clear_caches() -> None:
-    """Forget the cached definitions, hashes and share directories (after AMENT_PREFIX_PATH changed)."""
+    """Forget the cached definitions, hashes and share directories (after AMENT_PREFIX_PATH
+    changed).
+    """
     _share_dirs.cache_clear()
     _definition.cache_clear()
     _type_hash.cache_clear()
 
 
-# =====================================================================================================
+# =================================================================================================
 # definitions
-# =====================================================================================================
+# =================================================================================================
 def _field_base_type(token: str) -> str:
     """``pkg/Type`` of ``pkg/Type[<=3]``, ``string`` of ``string<=10[4]``."""
     base = token.split("[", 1)[0]
@@ -142,7 +133,8 @@ def _field_base_type(token: str) -> str:
 
 def msg_dependencies(text: str, pkg: str) -> list:
     """The non-primitive field types of a ``.msg`` text, sorted (std::set order), each once; a type
-    without a package (``Inner``) is in ``pkg``."""
+    without a package (``Inner``) is in ``pkg``.
+    """
     deps = set()
     for line in text.splitlines():
         line = line.strip()
@@ -159,7 +151,8 @@ def _read_text(f: Path, ident: str) -> str:
     try:
         return f.read_bytes().decode("utf-8")
     except OSError as exc:
-        raise DefinitionError(f"cannot read the definition of '{ident}' ({f}): {_os_error_text(exc)}") from None
+        raise DefinitionError(f"cannot read the definition of '{ident}' "
+                              f"({f}): {_os_error_text(exc)}") from None
     except UnicodeDecodeError as exc:
         raise DefinitionError(f"the definition of '{ident}' ({f}) is not UTF-8 ({exc})") from None
 
@@ -170,7 +163,8 @@ def _definition(root: str, prefixes: tuple) -> str:
 
     def text_of(ident: str, needed_by: str, depth: int) -> str:
         if depth <= 0:
-            raise DefinitionError(f"maximum recursion depth reached resolving the definition of {root}")
+            raise DefinitionError("maximum recursion depth reached "
+                                  f"resolving the definition of {root}")
         pkg, ns, name = split_type(ident)
         f = _interface_file(pkg, ns, name, ".msg")
         if f is None:
@@ -190,7 +184,8 @@ def _definition(root: str, prefixes: tuple) -> str:
 
 def message_definition(type_name) -> str:
     """The full ``ros2msg`` definition text of ``type_name``, as rosbag2 writes it (see the module
-    docstring). Raises :class:`DefinitionError` naming the type whose ``.msg`` is missing."""
+    docstring). Raises :class:`DefinitionError` naming the type whose ``.msg`` is missing.
+    """
     return _definition(normalize_type_name(type_name), tuple(_ament_prefixes()))
 
 
@@ -210,5 +205,7 @@ def _type_hash(name: str, prefixes: tuple) -> str:
 
 
 def type_hash(type_name) -> str:
-    """The ``RIHS01_...`` type description hash of ``type_name`` from rosidl's installed ``.json``, or ''."""
+    """The ``RIHS01_...`` type description hash of ``type_name`` from rosidl's installed ``.json``,
+    or ''.
+    """
     return _type_hash(normalize_type_name(type_name), tuple(_ament_prefixes()))

@@ -8,8 +8,8 @@ descriptor, guards run-time changes, and builds the node's frozen configuration 
 """
 from __future__ import annotations
 
-import math
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Optional
 
@@ -33,11 +33,12 @@ class ConfigError(ValueError):
 class Param:
     """One parameter of a node.
 
-    ``range`` is ``(low, high)`` inclusive for a double or integer (shown by ``ros2 param describe``
-    and enforced by rclpy); ``exclusive_low`` makes the lower end strict (``> low``, enforced here).
-    ``choices`` restricts a string (or each string of an array) to a set. ``check(value)`` may raise
-    ``ValueError`` with a message for anything else (it gets the coerced value). ``length`` fixes the
-    size of an array. ``read_only=False`` marks a parameter that may change while the node runs.
+    ``range`` is ``(low, high)`` inclusive for a double or integer (shown by
+    ``ros2 param describe`` and enforced by rclpy); ``exclusive_low`` makes the lower end strict
+    (``> low``, enforced here). ``choices`` restricts a string (or each string of an array) to a
+    set. ``check(value)`` may raise ``ValueError`` with a message for anything else (it gets the
+    coerced value). ``length`` fixes the size of an array. ``read_only=False`` marks a parameter
+    that may change while the node runs.
     """
 
     name: str
@@ -54,17 +55,19 @@ class Param:
 
     def __post_init__(self):
         if self.type not in TYPES:
-            raise ValueError(f"parameter '{self.name}': unknown type '{self.type}' (known: {', '.join(TYPES)})")
+            raise ValueError(f"parameter '{self.name}': unknown type '{self.type}' "
+                             f"(known: {', '.join(TYPES)})")
         if self.default is not None:
-            self.coerce(self.default, run_check=False)  # the table's own default must be well typed
+            # the table's own default must be well typed
+            self.coerce(self.default, run_check=False)
 
     # -- validation (no rclpy) -----------------------------------------------------------------
     def constraints_text(self) -> str:
         parts = []
         if self.range is not None:
             lo, hi = self.range
-            parts.append(f"{'>' if self.exclusive_low else '>='} {lo:g}" + (f" and <= {hi:g}" if hi is not None
-                                                                              and math.isfinite(hi) else ""))
+            parts.append(f"{'>' if self.exclusive_low else '>='} {lo:g}"
+                         + (f" and <= {hi:g}" if hi is not None and math.isfinite(hi) else ""))
         if self.choices:
             parts.append("one of: " + ", ".join(map(str, self.choices)))
         if self.length is not None:
@@ -76,7 +79,8 @@ class Param:
     def coerce(self, value, run_check: bool = True):
         """The value in this parameter's type (integers accepted for doubles), validated; raises
         :class:`ConfigError` naming the parameter. (A default may fail ``check``: a required
-        parameter's empty default is refused when the node starts.)"""
+        parameter's empty default is refused when the node starts.)
+        """
         t = self.type
         try:
             if t == "bool":
@@ -102,7 +106,8 @@ class Param:
                     v = [self._integer(x, each=True) for x in items]
                 elif elem == "bool":
                     if not all(isinstance(x, bool) for x in items):
-                        raise ConfigError(self.name, f"must be a list of true/false, got {items!r}")
+                        raise ConfigError(self.name,
+                                          f"must be a list of true/false, got {items!r}")
                     v = items
                 else:
                     if not all(isinstance(x, str) for x in items):
@@ -113,8 +118,8 @@ class Param:
             if self.choices is not None:
                 for x in (v if isinstance(v, list) else [v]):
                     if x not in self.choices:
-                        raise ConfigError(self.name, f"must be one of {', '.join(map(str, self.choices))}; "
-                                                     f"got {x!r}")
+                        raise ConfigError(self.name, "must be one of "
+                                          f"{', '.join(map(str, self.choices))}; got {x!r}")
             if self.check is not None and run_check:
                 self.check(v)
         except ConfigError:
@@ -137,7 +142,8 @@ class Param:
             if isinstance(x, float) and x.is_integer():
                 x = int(x)
             else:
-                raise ConfigError(self.name, f"must be {'integers' if each else 'an integer'}, got {x!r}")
+                raise ConfigError(self.name,
+                                  f"must be {'integers' if each else 'an integer'}, got {x!r}")
         self._in_range(x)
         return int(x)
 
@@ -146,7 +152,8 @@ class Param:
             return
         lo, hi = self.range
         if lo is not None and (v <= lo if self.exclusive_low else v < lo):
-            raise ConfigError(self.name, f"must be {'>' if self.exclusive_low else '>='} {lo:g}, got {v!r}")
+            raise ConfigError(self.name,
+                              f"must be {'>' if self.exclusive_low else '>='} {lo:g}, got {v!r}")
         if hi is not None and v > hi:
             raise ConfigError(self.name, f"must be <= {hi:g}, got {v!r}")
 
@@ -154,7 +161,8 @@ class Param:
     def descriptor(self):
         from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
-        d = ParameterDescriptor(name=self.name, description=self.description, read_only=self.read_only,
+        d = ParameterDescriptor(name=self.name, description=self.description,
+                                read_only=self.read_only,
                                 additional_constraints=self.constraints_text())
         d.type = _ros_type(self.type)
         if self.range is not None:
@@ -164,8 +172,9 @@ class Param:
                     from_value=float(lo if lo is not None else -math.inf),
                     to_value=float(hi if hi is not None else math.inf), step=0.0)]
             elif self.type == "integer":
-                d.integer_range = [IntegerRange(from_value=int(lo if lo is not None else -2 ** 63),
-                                                to_value=int(hi if hi is not None else 2 ** 63 - 1), step=1)]
+                d.integer_range = [IntegerRange(
+                    from_value=int(lo if lo is not None else -2 ** 63),
+                    to_value=int(hi if hi is not None else 2 ** 63 - 1), step=1)]
         return d
 
 
@@ -179,14 +188,31 @@ _PY_TYPES = {"bool": bool, "integer": int, "double": float, "string": str, "bool
              "integer_array": list, "double_array": list, "string_array": list}
 
 
+def _default_field(default):
+    if isinstance(default, list):
+        return dataclasses.field(default_factory=lambda: list(default))
+    return dataclasses.field(default=default)
+
+
 class Config:
-    """Base of the configuration classes that :meth:`ParameterTable.config_class` builds."""
+    """Base of the configuration classes that :meth:`ParameterTable.config_class` builds: every
+    field is validated when an instance is made (:class:`ConfigError` names the parameter).
+    """
 
     TABLE: "ParameterTable"
 
+    def __post_init__(self):
+        values = self.TABLE.validate({f.name: getattr(self, f.name)
+                                      for f in dataclasses.fields(self)})
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
+        after = getattr(super(), "__post_init__", None)
+        if after is not None:
+            after()
+
     @classmethod
     def from_values(cls, values: dict | None = None):
-        """The configuration from parameter values (validated; defaults for the missing ones)."""
+        """The configuration from parameter values (defaults for the missing ones)."""
         return cls(**cls.TABLE.validate(values))
 
     def replace(self, **changes):
@@ -231,7 +257,8 @@ class ParameterTable:
 
     def validate(self, values: dict | None = None) -> dict:
         """All values (defaults where ``values`` has none), coerced and checked; raises
-        :class:`ConfigError` for the first invalid one and ``ConfigError`` for an unknown name."""
+        :class:`ConfigError` for the first invalid one and ``ConfigError`` for an unknown name.
+        """
         values = dict(values or {})
         unknown = sorted(set(values) - set(self.params))
         if unknown:
@@ -247,9 +274,10 @@ class ParameterTable:
 
         Build instances with ``cls.from_values(values)`` (validated, defaults where ``values`` has
         none); ``cfg.replace(**changes)`` validates the changes. ``base`` may add derived values
-        (properties, ``functools.cached_property``) and methods."""
-        fields = [(p.name, _PY_TYPES[p.type], dataclasses.field(default=None)) for p in self]
-        bases = (base, Config) if base is not None else (Config,)
+        (properties, ``functools.cached_property``) and methods.
+        """
+        fields = [(p.name, _PY_TYPES[p.type], _default_field(p.default)) for p in self]
+        bases = (Config, base) if base is not None else (Config,)
         cls = dataclasses.make_dataclass(name, fields, bases=bases, frozen=True, eq=True)
         cls.TABLE = self
         cls.__doc__ = doc or f"The validated parameters of a node ({', '.join(self.params)})."
@@ -257,7 +285,8 @@ class ParameterTable:
 
     def markdown(self) -> str:
         """The table as Markdown rows (name, type, default, changeable, description): for the docs
-        (``tools/docs_tables`` writes them into the README; a test checks they match)."""
+        (``tools/docs_tables`` writes them into the README; a test checks they match).
+        """
         def fmt(v):
             if isinstance(v, bool):
                 return "true" if v else "false"
@@ -272,22 +301,25 @@ class ParameterTable:
         for p in self:
             c = p.constraints_text()
             text = f"{p.description}{f' ({c})' if c else ''}".replace("|", "\\|")
-            rows.append(f"| `{p.name}` | {p.type} | `{fmt(p.default)}` | {'no' if p.read_only else 'yes'} | {text} |")
+            rows.append(f"| `{p.name}` | {p.type} | `{fmt(p.default)}` | "
+                        f"{'no' if p.read_only else 'yes'} | {text} |")
         return "\n".join(rows)
 
     # -- rclpy ---------------------------------------------------------------------------------
     def declare(self, node, on_change: Optional[Callable[[dict], Optional[str]]] = None,
                 unknown: str = "warn", extra_check: Optional[Callable[[dict], None]] = None,
                 scope: Optional[Callable[[str], bool]] = None) -> dict:
-        """Validate the node's overrides, declare every parameter, install the set-parameter guards.
+        """Validate the node's overrides, declare every parameter, install the set-parameter
+        guards.
 
         ``on_change(changes)`` gets ``{name: value}`` of accepted run-time changes of non-read-only
         parameters (already validated) *before* they are stored; it may return a reason string to
         refuse them (the change is then not made). ``extra_check(values)`` validates the whole set
-        of start values (cross-parameter rules) and raises :class:`ConfigError`. ``unknown``: what to
-        do with an override that no entry declares: ``"warn"`` (log it) or ``"error"``; ``scope(name)``
-        limits that check to the overrides this table answers for (a node with two tables, e.g. the
-        controller's fixed parameters and its ``gains.*``). Returns the start values ``{name: value}``.
+        of start values (cross-parameter rules) and raises :class:`ConfigError`. ``unknown``: what
+        to do with an override that no entry declares: ``"warn"`` (log it) or ``"error"``;
+        ``scope(name)`` limits that check to the overrides this table answers for (a node with two
+        tables, e.g. the controller's fixed parameters and its ``gains.*``). Returns the start
+        values ``{name: value}``.
         """
         from rclpy.parameter import Parameter
 
@@ -306,14 +338,15 @@ class ParameterTable:
             msg = f"unknown parameter(s) {', '.join(strays)} (known: {', '.join(self.params)})"
             if unknown == "error":
                 raise ConfigError(strays[0], "unknown parameter for this node" +
-                                  (f" (known: {', '.join(self.params)})" if len(self.params) < 40 else ""))
+                                  (f" (known: {', '.join(self.params)})"
+                                   if len(self.params) < 40 else ""))
             node.get_logger().warning(f"ignoring {msg}")
         for p in self:
             v = values[p.name]
             if v is None or (isinstance(v, list) and not v and p.type.endswith("_array")):
                 # an empty array has no type of its own in rclpy: declare statically typed, not set
-                node.declare_parameter(p.name, getattr(Parameter.Type, p.type.upper()), p.descriptor(),
-                                       ignore_override=True)
+                node.declare_parameter(p.name, getattr(Parameter.Type, p.type.upper()),
+                                       p.descriptor(), ignore_override=True)
                 values[p.name] = [] if p.type.endswith("_array") else None
             else:
                 node.declare_parameter(p.name, v, p.descriptor(), ignore_override=True)
@@ -329,11 +362,13 @@ class ParameterTable:
                 out = []
                 for prm in params:
                     spec = next((t.params[prm.name] for t in tables if prm.name in t.params), None)
-                    if spec is not None and spec.type == "double" and prm.type_ == Parameter.Type.INTEGER:
+                    if (spec is not None and spec.type == "double"
+                            and prm.type_ == Parameter.Type.INTEGER):
                         prm = Parameter(prm.name, Parameter.Type.DOUBLE, float(prm.value))
                     elif (spec is not None and spec.type == "double_array"
                           and prm.type_ == Parameter.Type.INTEGER_ARRAY):
-                        prm = Parameter(prm.name, Parameter.Type.DOUBLE_ARRAY, [float(x) for x in prm.value])
+                        prm = Parameter(prm.name, Parameter.Type.DOUBLE_ARRAY,
+                                        [float(x) for x in prm.value])
                     out.append(prm)
                 return out
 

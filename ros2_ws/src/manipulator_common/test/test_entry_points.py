@@ -1,5 +1,6 @@
 """Every executable of the workspace starts through manipulator_common.entry (the signal policy
-before the heavy imports), and every entry there is a console script of the package it names."""
+before the heavy imports), and every entry there is a console script of the package it names.
+"""
 
 from __future__ import annotations
 

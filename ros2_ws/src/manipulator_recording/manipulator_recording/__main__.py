@@ -1,5 +1,6 @@
 """``python -m manipulator_recording info PATH`` (topics, types, counts, what was lost) and
-``python -m manipulator_recording bench`` (headless write throughput)."""
+``python -m manipulator_recording bench`` (headless write throughput).
+"""
 from __future__ import annotations
 
 import argparse
@@ -16,19 +17,22 @@ from .writer import McapRecorder
 
 
 def bench(out: str, seconds: float = 10.0, repeats: int = 3) -> dict:
-    """Write a 1 kHz headless episode of ``seconds`` (all episode topics) ``repeats`` times; best time."""
+    """Write a 1 kHz headless episode of ``seconds`` (all episode topics) ``repeats`` times; best
+    time.
+    """
     n = int(round(seconds * 1000))
     t = np.arange(n) * 1e-3
     rng = np.random.default_rng(0)
-    arrs = {k: rng.standard_normal((n, 3)) for k in ("q", "qd", "tau", "q_ref", "qd_ref", "qdd_ref", "v")}
+    arrs = {k: rng.standard_normal((n, 3))
+            for k in ("q", "qd", "tau", "q_ref", "qd_ref", "qdd_ref", "v")}
     best = None
     msgs = 0
     for _ in range(repeats):
         t0 = time.perf_counter()
         with McapRecorder(out, overwrite=True) as rec:
-            msgs = write_episode(rec, "/bench/episode", t=t, q=arrs["q"], qd=arrs["qd"], tau=arrs["tau"],
-                                 q_ref=arrs["q_ref"], qd_ref=arrs["qd_ref"], qdd_ref=arrs["qdd_ref"],
-                                 v=arrs["v"])
+            msgs = write_episode(rec, "/bench/episode", t=t, q=arrs["q"], qd=arrs["qd"],
+                                 tau=arrs["tau"], q_ref=arrs["q_ref"], qd_ref=arrs["qd_ref"],
+                                 qdd_ref=arrs["qdd_ref"], v=arrs["v"])
         dt = time.perf_counter() - t0
         best = dt if best is None else min(best, dt)
     size = Path(out).stat().st_size if Path(out).is_file() else sum(
@@ -38,11 +42,13 @@ def bench(out: str, seconds: float = 10.0, repeats: int = 3) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m manipulator_recording",
-                                 description="Inspect an MCAP recording or measure write throughput.")
+                                 description="Inspect an MCAP recording or measure write "
+                                             "throughput.")
     sub = ap.add_subparsers(dest="cmd", required=True)
     a = sub.add_parser("info", help="topics, types and counts of a recording, and what was lost")
     a.add_argument("path")
-    a.add_argument("--skip-corrupt", action="store_true", help="skip damaged chunks instead of stopping")
+    a.add_argument("--skip-corrupt", action="store_true",
+                   help="skip damaged chunks instead of stopping")
     b = sub.add_parser("bench", help="write a 1 kHz headless episode and report messages/s")
     b.add_argument("-o", "--output", default="/tmp/manipulator_recording_bench.mcap")
     b.add_argument("--seconds", type=float, default=10.0)
@@ -59,8 +65,9 @@ def main(argv=None) -> int:
                 print(f"lost: {line}")
         else:
             r = bench(args.output, args.seconds, args.repeats)
-            print(f"{r['messages']} messages ({args.seconds:g} s at 1 kHz) in {r['seconds']:.3f} s: "
-                  f"{r['messages_per_s']:.0f} messages/s, {r['bytes'] / 1e6:.2f} MB -> {args.output}")
+            print(f"{r['messages']} messages ({args.seconds:g} s at 1 kHz) in {r['seconds']:.3f} "
+                  f"s: {r['messages_per_s']:.0f} messages/s, {r['bytes'] / 1e6:.2f} MB -> "
+                  f"{args.output}")
     except McapIOError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

@@ -1,15 +1,11 @@
-"""Fast CDR encoders for the fixed layouts of the episode topics, vectorized over messages with numpy.
+"""Fast CDR encoders for the fixed layouts of the episode topics, vectorized with numpy.
 
-A layout (:class:`Layout`) is a template message serialized once (little-endian CDR, XCDR1,
-encapsulation ``00 01 00 00``) with the offsets of its numeric fields; a batch of messages is the
-template repeated with those columns replaced. The bytes equal the DDS payload Fast-CDR produces for the
-same message (``rclpy`` publish) and ``rclpy.serialization.serialize_message``'s bytes, except the
-alignment padding, which Fast-CDR leaves uninitialised and this module zeroes (``serialize_message``
-also returns a few bytes past the end of the payload).
-
-* :func:`encode_joint_state` / :func:`encode_joint_states`: ``sensor_msgs/msg/JointState``;
-* :func:`encode_float64_array` / :func:`encode_float64_arrays`: ``std_msgs/msg/Float64MultiArray``
-  with an empty layout (ros2_control's forward-command convention).
+A :class:`Layout` is a template message serialized once with the offsets of its numeric fields; a
+batch of messages is the template repeated with those columns replaced. :func:`encode_joint_state`
+/ :func:`encode_joint_states`: ``sensor_msgs/msg/JointState``; :func:`encode_float64_array` /
+:func:`encode_float64_arrays`: ``std_msgs/msg/Float64MultiArray`` with an empty layout. The bytes
+are rclpy's except the alignment padding, zeroed here: ``docs/recording.md``, "Headless
+recordings".
 """
 from __future__ import annotations
 
@@ -92,7 +88,7 @@ class Layout:
         return out
 
     def messages(self, n: int, **columns) -> list:
-        """n messages (bytes) with the named columns."""
+        """The n messages (bytes) with the named columns."""
         data = self.fill(n, **columns).tobytes()
         L = self.size
         return [data[i:i + L] for i in range(0, n * L, L)]
@@ -100,8 +96,9 @@ class Layout:
 
 @lru_cache(maxsize=64)
 def joint_state_layout(names: tuple, frame_id: str, npos: int, nvel: int, neff: int) -> Layout:
-    """``sensor_msgs/msg/JointState``: header (stamp ``sec``/``nanosec`` columns, ``frame_id``), names,
-    and ``position`` / ``velocity`` / ``effort`` columns of the given lengths."""
+    """``sensor_msgs/msg/JointState``: header (stamp ``sec``/``nanosec`` columns, ``frame_id``),
+    names, and ``position`` / ``velocity`` / ``effort`` columns of the given lengths.
+    """
     c = _Cdr()
     c.i32(0, "sec")
     c.u32(0, "nanosec")
@@ -115,7 +112,9 @@ def joint_state_layout(names: tuple, frame_id: str, npos: int, nvel: int, neff: 
 
 @lru_cache(maxsize=64)
 def float64_array_layout(n: int) -> Layout:
-    """``std_msgs/msg/Float64MultiArray`` with an empty ``layout`` and a ``data`` column of n values."""
+    """``std_msgs/msg/Float64MultiArray`` with an empty ``layout`` and a ``data`` column of n
+    values.
+    """
     c = _Cdr()
     c.u32(0)          # layout.dim: empty sequence
     c.u32(0)          # layout.data_offset
@@ -142,8 +141,9 @@ def _rows(a, n: int, name: str) -> Optional[np.ndarray]:
 
 def encode_joint_states(stamps_ns, names, position=None, velocity=None, effort=None,
                         frame_id: str = "") -> list:
-    """CDR bytes of n JointStates: ``stamps_ns`` (n,), ``position`` / ``velocity`` / ``effort`` (n, k)
-    arrays or None (empty field)."""
+    """CDR bytes of n JointStates: ``stamps_ns`` (n,), ``position`` / ``velocity`` / ``effort`` (n,
+    k) arrays or None (empty field).
+    """
     stamps = np.asarray(stamps_ns, dtype=np.int64).reshape(-1)
     n = len(stamps)
     names = tuple(str(x) for x in names)
@@ -157,14 +157,17 @@ def encode_joint_states(stamps_ns, names, position=None, velocity=None, effort=N
     return joint_state_layout(names, frame_id, *sizes).messages(n, **cols)
 
 
-def encode_joint_state(stamp_ns: int, names, position=(), velocity=(), effort=(), frame_id: str = "") -> bytes:
+def encode_joint_state(stamp_ns: int, names, position=(), velocity=(),
+                       effort=(), frame_id: str = "") -> bytes:
     """CDR bytes of one ``sensor_msgs/msg/JointState``."""
     pos, vel, eff = (np.asarray(v, float).reshape(1, -1) for v in (position, velocity, effort))
     return encode_joint_states([int(stamp_ns)], names, pos, vel, eff, frame_id=frame_id)[0]
 
 
 def encode_float64_arrays(data) -> list:
-    """CDR bytes of n ``std_msgs/msg/Float64MultiArray`` (empty layout), one per row of ``data`` (n, k)."""
+    """CDR bytes of n ``std_msgs/msg/Float64MultiArray`` (empty layout), one per row of ``data``
+    (n, k).
+    """
     d = np.asarray(data, dtype=np.float64)
     if d.ndim != 2:
         raise ValueError(f"'data' must have shape (n, k), got {d.shape}")

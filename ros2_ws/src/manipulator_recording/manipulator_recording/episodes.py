@@ -1,36 +1,12 @@
-"""Headless episode recordings: closed-loop episodes written at their full rate without DDS, on the same
-topics and with the same types and encodings as a live run, and read back into arrays.
+"""Headless episode recordings: closed-loop episodes written at their full rate without DDS, on the
+topics of a live run (:data:`manipulator_sim.topics.EPISODE_TOPICS`, under a per-episode prefix),
+with the same types and encodings, and read back into arrays.
 
-Per episode, under a prefix (``/<scenario>``, ``/c<i>/<scenario>``, ...), the topics of
-:data:`manipulator_sim.topics.EPISODE_TOPICS`:
-
-========================  ===============================  ============================================
-topic (under the prefix)  type                             content
-========================  ===============================  ============================================
-/joint_states             sensor_msgs/msg/JointState       position q, velocity qd, effort = torque
-                                                           that acted on the joints (after saturation
-                                                           and disturbance)
-/joint_torques            std_msgs/msg/Float64MultiArray   data = the controller's command, empty
-                                                           layout (the forward-command convention)
-/joint_torques_stamped    sensor_msgs/msg/JointState       stamp = the joint state's stamp, name = the
-                                                           joint names, effort = the command (the
-                                                           lockstep pairing message)
-/reference                sensor_msgs/msg/JointState       position q_ref, velocity qd_ref, effort =
-                                                           qdd_ref
-/tracking_error           sensor_msgs/msg/JointState       position e = q_ref - q, velocity V (when
-                                                           given), effort = the command
-/episode_metrics          manipulator_interfaces/msg/      once, at the last step (with ``metrics``)
-                          EpisodeMetrics
-========================  ===============================  ============================================
-
-Header stamp = log time = publish time = simulated time (+ ``time_offset_ns``), so a replay's
-``/clock`` starts at 0. The CDR bytes come from :mod:`manipulator_recording.cdr` (equal to what the live
-nodes publish, padding zeroed).
-
-* :func:`write_episode`: one episode into an open :class:`~manipulator_recording.writer.McapRecorder`;
-* :func:`record_batch` / :func:`write_batch`: every episode of a batch result (duck-typed: the
-  attributes of ``cooa_tuner.engine.BatchResult`` computed with ``record=True``);
-* :func:`load_episodes`: a recording back into arrays per episode.
+:func:`write_episode` writes one episode into an open :class:`~.writer.McapRecorder`;
+:func:`record_batch` / :func:`write_batch` every episode of a batch result (duck-typed: the
+attributes of ``cooa_tuner.engine.BatchResult`` computed with ``record=True``);
+:func:`load_episodes` reads a recording back into arrays per episode. The topics, their content and
+the time stamps: ``docs/recording.md``, "Headless recordings: the topics of a live run".
 """
 from __future__ import annotations
 
@@ -66,8 +42,9 @@ def _token(s) -> str:
 
 
 def episode_prefix(*parts) -> str:
-    """A topic namespace from names, e.g. ``episode_prefix('pid', 'train-ic1')`` -> ``/pid/train_ic1``
-    (characters outside [A-Za-z0-9_] become '_', a leading digit gets an 'n')."""
+    """A topic namespace from names, e.g. ``episode_prefix('pid', 'train-ic1')`` ->
+    ``/pid/train_ic1`` (characters outside [A-Za-z0-9_] become '_', a leading digit gets an 'n').
+    """
     return "".join("/" + _token(p) for p in parts if str(p) != "")
 
 
@@ -79,7 +56,7 @@ def _norm_prefix(prefix: str) -> str:
 
 
 def episode_topics(prefix: str = "", metrics: bool = False) -> dict:
-    """topic -> type of the episode topics under ``prefix`` ('' = the live names)."""
+    """The map topic -> type of the episode topics under ``prefix`` ('' = the live names)."""
     pre = _norm_prefix(prefix)
     out = {pre + t: ty for t, ty in EPISODE_TYPES.items()}
     if metrics:
@@ -94,27 +71,29 @@ def _rows(a, n, name, required=True):
         return None
     a = np.asarray(a, dtype=np.float64)
     if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] < n:
-        raise ValueError(f"write_episode: '{name}' must have shape (n, 3) with n >= {n}, got {a.shape}")
+        raise ValueError(f"write_episode: '{name}' must have shape (n, 3) "
+                         f"with n >= {n}, got {a.shape}")
     return a[:n]
 
 
-def write_episode(recorder: McapRecorder, prefix: str = "", *, t, q, qd, tau, q_ref=None, qd_ref=None,
-                  qdd_ref=None, error=None, v=None, tau_cmd=None, n_steps: Optional[int] = None,
+def write_episode(recorder: McapRecorder, prefix: str = "", *, t, q, qd, tau, q_ref=None,
+                  qd_ref=None, qdd_ref=None, error=None, v=None, tau_cmd=None,
+                  n_steps: Optional[int] = None,
                   joint_names=topics.JOINT_NAMES, frame_id: str = "", time_offset_ns: int = 0,
                   metrics=None) -> int:
     """Write one closed-loop episode at its full rate (one message per topic per step), headless.
 
-    ``t`` (n,) simulated time in s; ``q, qd`` (n, 3) joint state; ``tau`` (n, 3) torque that acted on the
-    joints (after saturation and disturbance); ``tau_cmd`` (n, 3) the controller's command (default
-    ``tau``); ``q_ref, qd_ref, qdd_ref`` (n, 3) the reference (``qd_ref``/``qdd_ref`` optional); ``error``
-    (n, 3) e = q_ref - q (default computed from ``q_ref``); ``v`` (n, 3) the outer-loop output V
-    (optional). Longer arrays are cut to ``n_steps`` (default ``len(t)``).
+    ``t`` (n,) simulated time in s; ``q, qd`` (n, 3) joint state; ``tau`` (n, 3) torque that acted
+    on the joints (after saturation and disturbance); ``tau_cmd`` (n, 3) the controller's command
+    (default ``tau``); ``q_ref, qd_ref, qdd_ref`` (n, 3) the reference (``qd_ref``/``qdd_ref``
+    optional); ``error`` (n, 3) e = q_ref - q (default computed from ``q_ref``); ``v`` (n, 3) the
+    outer-loop output V (optional). Longer arrays are cut to ``n_steps`` (default ``len(t)``).
 
-    Topics under ``prefix`` (module docstring): ``joint_states``, ``joint_torques``,
-    ``joint_torques_stamped``, ``reference`` (only with ``q_ref``), ``tracking_error`` (with ``error``
-    or ``q_ref``) and, with ``metrics`` (an EpisodeMetrics message or a dict of its fields),
-    ``episode_metrics`` once at the last step. Ends the chunk in progress, so a finished episode
-    survives a crash. Returns the number of messages written.
+    Topics under ``prefix`` (docs/recording.md, "Headless recordings"): ``joint_states``,
+    ``joint_torques``, ``joint_torques_stamped``, ``reference`` (only with ``q_ref``),
+    ``tracking_error`` (with ``error`` or ``q_ref``) and, with ``metrics`` (an EpisodeMetrics
+    message or a dict of its fields), ``episode_metrics`` once at the last step. Ends the chunk in
+    progress, so a finished episode survives a crash. Returns the number of messages written.
     """
     tt = np.asarray(t, dtype=np.float64).reshape(-1)
     n = len(tt) if n_steps is None else int(n_steps)
@@ -147,7 +126,8 @@ def write_episode(recorder: McapRecorder, prefix: str = "", *, t, q, qd, tau, q_
     js = joint_state_layout(names, frame_id, 3, 3, 3)
     streams.append((pre + _JS, js.messages(n, **sc, position=q, velocity=qd, effort=tau)))
     streams.append((pre + _JT, float64_array_layout(3).messages(n, data=tau_cmd)))
-    streams.append((pre + _JTS, joint_state_layout(names, "", 0, 0, 3).messages(n, **sc, effort=tau_cmd)))
+    streams.append((pre + _JTS,
+                    joint_state_layout(names, "", 0, 0, 3).messages(n, **sc, effort=tau_cmd)))
     if q_ref is not None:
         cols = dict(sc, position=q_ref)
         if qd_ref is not None:
@@ -185,12 +165,13 @@ def write_episode(recorder: McapRecorder, prefix: str = "", *, t, q, qd, tau, q_
 
             unknown = sorted(set(metrics) - set(EpisodeMetrics.get_fields_and_field_types()))
             if unknown:
-                raise ValueError(f"write_episode: 'metrics' is not an EpisodeMetrics: unknown field(s) "
-                                 f"{', '.join(map(str, unknown))}")
+                raise ValueError("write_episode: 'metrics' is not an EpisodeMetrics: unknown "
+                                 f"field(s) {', '.join(map(str, unknown))}")
             try:
                 msg = EpisodeMetrics(**metrics)
             except (TypeError, AttributeError, AssertionError, ValueError) as exc:
-                raise ValueError(f"write_episode: 'metrics' is not an EpisodeMetrics: {exc}") from None
+                raise ValueError("write_episode: 'metrics' is not an EpisodeMetrics: "
+                                 f"{exc}") from None
         mt = pre + METRICS_TOPIC
         recorder.add_topic(mt, METRICS_TYPE)
         lt = times[-1] if n else int(time_offset_ns)
@@ -200,27 +181,30 @@ def write_episode(recorder: McapRecorder, prefix: str = "", *, t, q, qd, tau, q_
     return written
 
 
-# =====================================================================================================
+# =================================================================================================
 # batches (duck-typed BatchResult)
-# =====================================================================================================
+# =================================================================================================
 def _metrics_dict(res, i, m) -> dict:
-    return {"candidate": i, "scenario": str(res.scenarios[m]), "diverged": bool(res.diverged[i, m]),
-            "steps": int(res.steps[i, m]), "cost": float(res.cost[i, m]), "itse": float(res.itse[i, m]),
-            "sign_changes": int(res.sign_changes[i, m]),
+    return {"candidate": i, "scenario": str(res.scenarios[m]),
+            "diverged": bool(res.diverged[i, m]),
+            "steps": int(res.steps[i, m]), "cost": float(res.cost[i, m]),
+            "itse": float(res.itse[i, m]), "sign_changes": int(res.sign_changes[i, m]),
             "itse_per_joint": [float(x) for x in res.itse_per_joint[i, m]],
             "max_abs_error": [float(x) for x in res.max_abs_error[i, m]]}
 
 
 def write_batch(rec: McapRecorder, res, prefix_root: str = "") -> int:
-    """Write every episode of ``res`` into the open recorder: ``res`` has ``controller``, ``scenarios``
-    (M names), (N, M) arrays ``cost, itse, sign_changes, diverged, steps``, (N, M, 3) arrays
-    ``itse_per_joint, max_abs_error`` and ``trajectories`` (a dict: ``t`` (T,), ``q, qd, tau,
-    tau_applied, error`` (N, M, T, 3), ``q_ref, qd_ref, qdd_ref`` (M, T, 3)) -- what
-    ``EpisodeEngine.evaluate(X, record=True)`` returns. Prefix ``/<root>/c<i>/<scenario>`` (``c<i>``
-    only for several candidates). Returns the number of messages."""
+    """Write every episode of ``res`` into the open recorder: ``res`` has ``controller``,
+    ``scenarios`` (M names), (N, M) arrays ``cost, itse, sign_changes, diverged, steps``, (N, M, 3)
+    arrays ``itse_per_joint, max_abs_error`` and ``trajectories`` (a dict: ``t`` (T,),
+    ``q, qd, tau, tau_applied, error`` (N, M, T, 3), ``q_ref, qd_ref, qdd_ref`` (M, T, 3)) -- what
+    ``EpisodeEngine.evaluate(X, record=True)`` returns. Prefix ``/<root>/c<i>/<scenario>``
+    (``c<i>`` only for several candidates). Returns the number of messages.
+    """
     tt = getattr(res, "trajectories", None)
     if tt is None:
-        raise ValueError("record_batch needs a batch result computed with record=True (no trajectories)")
+        raise ValueError("record_batch needs a batch result computed with "
+                         "record=True (no trajectories)")
     N, M = np.shape(res.cost)
     n = 0
     for i in range(N):
@@ -237,24 +221,28 @@ def write_batch(rec: McapRecorder, res, prefix_root: str = "") -> int:
 
 def record_batch(path, res, metadata: Optional[dict] = None, overwrite: bool = True) -> Path:
     """Record the episodes of ``res`` (see :func:`write_batch`) to ``path`` (``.mcap`` file, or a
-    rosbag2-style directory), with an ``episodes`` metadata record; returns the path."""
+    rosbag2-style directory), with an ``episodes`` metadata record; returns the path.
+    """
     path = Path(path)
     with McapRecorder(path, overwrite=overwrite) as rec:
-        rec.add_metadata("episodes", {"controller": res.controller, "scenarios": ",".join(map(str, res.scenarios)),
-                                      "candidates": np.shape(res.cost)[0], **(metadata or {})})
+        rec.add_metadata("episodes",
+                         {"controller": res.controller,
+                          "scenarios": ",".join(map(str, res.scenarios)),
+                          "candidates": np.shape(res.cost)[0], **(metadata or {})})
         write_batch(rec, res)
     return path
 
 
-# =====================================================================================================
+# =================================================================================================
 # reading back
-# =====================================================================================================
+# =================================================================================================
 def load_episodes(path, prefix_root: str = "") -> dict:
     """Episodes of a recording written by :func:`record_batch` (or live, per namespace), as
-    ``{key: {"t", "q", "qd", "q_ref", "qd_ref", "tau" (command), "tau_applied", "error"}}`` with arrays of
-    shape (n,) or (n, 3); the key is the namespace without its leading '/' and without ``prefix_root``
-    (the scenario name, or ``c<i>/<scenario>``). Raises ``ValueError`` (``McapIOError``) for a
-    recording that cannot be read or holds no episode."""
+    ``{key: {"t", "q", "qd", "q_ref", "qd_ref", "tau" (command), "tau_applied", "error"}}`` with
+    arrays of shape (n,) or (n, 3); the key is the namespace without its leading '/' and without
+    ``prefix_root`` (the scenario name, or ``c<i>/<scenario>``). Raises ``ValueError``
+    (``McapIOError``) for a recording that cannot be read or holds no episode.
+    """
     streams: dict = {}
     leaves = {_JS.lstrip("/"), _REF.lstrip("/"), _ERR.lstrip("/")}
     for topic, _type, log_ns, msg in read_messages(path):
@@ -285,7 +273,8 @@ def load_episodes(path, prefix_root: str = "") -> dict:
         try:
             out[k] = {name: np.asarray(v, dtype=np.float64) for name, v in d.items()}
         except ValueError as exc:
-            raise ValueError(f"{path}: episode '{k}' has messages of different lengths ({exc})") from None
+            raise ValueError(f"{path}: episode '{k}' has messages of different lengths "
+                             f"({exc})") from None
     if not out:
         raise ValueError(f"{path}: no episode topics (*/joint_states ...) in this recording")
     return out

@@ -1,13 +1,9 @@
 """The errors and warnings of the recording package.
 
-* :class:`McapIOError` (a ``ValueError`` and an ``mcap`` ``McapError``): a recording that cannot be
-  read or written -- missing, unreadable (permission, I/O error: the message names the file and the OS
-  error), not MCAP, corrupt where corruption is an error, an unknown type, a closed recorder. Every
-  message says what was lost (messages already read, the bytes not read).
-* :class:`TruncatedRecordingWarning`: the file ends before its footer (the writer was killed); reading
-  got every complete chunk, the warning says how many chunks and messages and how many bytes are lost.
-* :class:`CorruptRecordingWarning`: a damaged part was skipped (``on_corrupt="skip"``) or a part that
-  holds no messages (summary, footer) is damaged; the warning says which bytes and what was lost.
+:class:`McapIOError` for a recording that cannot be read or written,
+:class:`TruncatedRecordingWarning` and :class:`CorruptRecordingWarning` for what was read anyway;
+each message says what was lost. What each kind of damage gives: ``docs/recording.md``, "Reading:
+unreadable, truncated, damaged".
 """
 from __future__ import annotations
 
@@ -15,12 +11,18 @@ import errno as _errno
 
 from mcap.exceptions import McapError
 
-__all__ = ["McapIOError", "RecordingWarning", "TruncatedRecordingWarning", "CorruptRecordingWarning",
-           "os_error_text"]
+__all__ = ["McapIOError", "RecordingWarning", "TruncatedRecordingWarning",
+           "CorruptRecordingWarning", "os_error_text"]
 
 
 class McapIOError(McapError, ValueError):
-    """A recording that cannot be read or written (the message names the file and what was lost)."""
+    """A recording that cannot be read or written (the message names the file and what was lost).
+
+    Missing, unreadable (permission, I/O error: the message names the file and the OS error), not
+    MCAP, corrupt where corruption is an error, an unknown type, a closed recorder. Every message
+    says what was lost (messages already read, the bytes not read). A ``ValueError`` and an
+    ``mcap`` ``McapError``.
+    """
 
 
 class RecordingWarning(UserWarning):
@@ -28,11 +30,19 @@ class RecordingWarning(UserWarning):
 
 
 class TruncatedRecordingWarning(RecordingWarning):
-    """The file ends before its footer (the writer was killed): read up to the last complete record."""
+    """The file ends before its footer (the writer was killed): read to the last complete record.
+
+    Reading got every complete chunk; the warning says how many chunks and messages, and how many
+    bytes are lost.
+    """
 
 
 class CorruptRecordingWarning(RecordingWarning):
-    """A damaged part of a recording was skipped, or its summary/footer is damaged."""
+    """A damaged part of a recording was skipped, or its summary/footer is damaged.
+
+    Skipped: with ``on_corrupt="skip"``, or a part that holds no messages (summary, footer). The
+    warning says which bytes and what was lost.
+    """
 
 
 def os_error_text(exc: OSError) -> str:

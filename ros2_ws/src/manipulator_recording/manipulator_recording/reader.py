@@ -132,7 +132,8 @@ class _Source:
     read their fields regardless of their record's length, and its stream notices a short read
     only at the very end of the file). A field past the record's end raises :class:`_Corrupt`.
     ``stepped``: the next record starts only once :meth:`advance` says the current one was
-    yielded, not as soon as its bytes are used up."""
+    yielded, not as soon as its bytes are used up.
+    """
 
     def __init__(self, fh, size: int, stepped: bool):
         self.fh, self.size, self.stepped = fh, size, stepped
@@ -209,7 +210,8 @@ def _open_source(path: Path, stepped: bool = True) -> _Source:
 
 
 def _stream_reader(src: _Source, offset: int) -> StreamReader:
-    """mcap's StreamReader from ``offset`` (the data section CRC is checked from the start)."""
+    """The mcap ``StreamReader`` from ``offset`` (the data section CRC is checked from the start).
+    """
     src.seek(offset)
     return StreamReader(src, skip_magic=offset > 0, emit_chunks=True, validate_crcs=offset == 0,
                         record_size_limit=None)
@@ -218,7 +220,8 @@ def _stream_reader(src: _Source, offset: int) -> StreamReader:
 def _chunk_records(chunk: Chunk) -> list:
     """The records of a chunk (mcap's ``breakup_chunk``, CRC checked), after checking what the CRC
     does not cover: the compression, the uncompressed size and every message's log time against
-    the chunk's range."""
+    the chunk's range.
+    """
     if chunk.compression not in ("", "zstd", "lz4"):
         raise _Corrupt(f"unknown compression '{chunk.compression[:40]}'")
     if chunk.uncompressed_size > MAX_CHUNK_UNCOMPRESSED:
@@ -406,7 +409,8 @@ class RecordingReader:
     ``warn``: emit the truncation / corruption warnings; ``on_corrupt``: ``"raise"`` (default) or
     ``"skip"`` (a damaged record is skipped with a warning). After a file has been read,
     :attr:`reports` has its :class:`FileReport`; :attr:`truncated` lists the files found to end
-    early."""
+    early.
+    """
 
     def __init__(self, path, warn: bool = True, on_corrupt: str = "raise"):
         if on_corrupt not in ("raise", "skip"):
@@ -458,7 +462,8 @@ class RecordingReader:
 
     def summary_status(self, f: Path) -> tuple:
         """``(kind, text)``: kind 'ok', 'none' (a complete file without summary section), 'missing'
-        (no footer: truncated, or killed while closing) or 'damaged'."""
+        (no footer: truncated, or killed while closing) or 'damaged'.
+        """
         status = self._status(f)
         return status.kind, status.text
 
@@ -481,7 +486,8 @@ class RecordingReader:
     def _stream(self, st: _FileState, src: _Source,
                 offset: int) -> Generator[_Placed, None, Optional[int]]:
         """The records from ``offset`` on (one StreamReader); returns where to read on after a
-        damaged record, or None at the end (data end, truncation, or damage not to be passed)."""
+        damaged record, or None at the end (data end, truncation, or damage not to be passed).
+        """
         r = st.report
         try:
             for rec in _stream_reader(src, offset).records:
@@ -517,7 +523,8 @@ class RecordingReader:
     def _bad_length(self, st: _FileState, head: _Head, reason: str) -> Optional[int]:
         """A record longer than the rest of the file: the file ends inside it (no footer: the
         writer was killed), or its length is damaged and the records after it cannot be framed,
-        except from the next chunk the summary indexes."""
+        except from the next chunk the summary indexes.
+        """
         if self._status(st.path).kind == "missing" and head.opcode in _KNOWN_OPS \
                 and head.length <= MAX_RECORD:
             st.report.truncated_at = head.start
@@ -531,7 +538,8 @@ class RecordingReader:
 
     def _parts(self, st: _FileState) -> Iterator[_Part]:
         """The chunks and the messages outside chunks of one file in file order, filling the
-        schemas and channels of ``st``; a damaged chunk raises or is skipped (on_corrupt)."""
+        schemas and channels of ``st``; a damaged chunk raises or is skipped (on_corrupt).
+        """
         for head, rec in self._records(st):
             if isinstance(rec, Chunk):
                 times = (rec.message_start_time, rec.message_end_time)
@@ -594,7 +602,8 @@ class RecordingReader:
                  log_time_order: bool = False) -> Iterator[RawMessage]:
         """Every message as :class:`RawMessage`: per file in file order, or
         (``log_time_order=True``) merged by log time over all files (chunks opened lazily in the
-        order of their start times)."""
+        order of their start times).
+        """
         wanted = None if topics is None else set(topics)
         if log_time_order:
             yield from self._iter_log_time(wanted)
@@ -612,7 +621,8 @@ class RecordingReader:
     # -- log-time order ---------------------------------------------------------------------------
     def _scan(self, f: Path) -> _FileState:
         """A file's schemas, channels and segments for log-time reading: from the summary of a
-        complete file, else from one pass over it."""
+        complete file, else from one pass over it.
+        """
         if f in self._scans:
             return self._scans[f]
         st = _FileState(f)
@@ -699,8 +709,9 @@ class RecordingReader:
             self._finish_file(st)
 
     def channels(self) -> dict:
-        """topic -> (type_name, Channel, Schema or None) over all files (from the summary of a
-        complete file, else by reading it)."""
+        """The map topic -> (type_name, Channel, Schema or None) over all files (from the summary
+        of a complete file, else by reading it).
+        """
         out = {}
         for f in self.files:
             st = self._scan(f)
@@ -712,7 +723,8 @@ class RecordingReader:
     def iter_decoded(self, topics: Optional[Iterable[str]] = None,
                      log_time_order: bool = False) -> Iterator[tuple]:
         """(topic, type_name, log_time_ns, decoded message) decoded with mcap_ros2's dynamic
-        decoders."""
+        decoders.
+        """
         from mcap_ros2.decoder import DecoderFactory
 
         factory = DecoderFactory()
@@ -762,13 +774,15 @@ def read_messages(path, topics: Optional[Iterable[str]] = None, *, log_time_orde
     Raises :class:`McapIOError` at once for a missing or unreadable path or a file that is not
     MCAP, and while iterating for damaged data (``on_corrupt="raise"``) or a schema that cannot be
     decoded. A truncated file yields up to its last complete chunk and warns
-    (:class:`TruncatedRecordingWarning`)."""
+    (:class:`TruncatedRecordingWarning`).
+    """
     return RecordingReader(path, on_corrupt=on_corrupt).iter_decoded(topics, log_time_order)
 
 
 def recording_info(path, on_corrupt: str = "raise") -> dict:
     """Topics, types, counts, time range of a recording (reads every message; never warns: what
-    was lost is in ``truncated``, ``reports`` and ``lost``)."""
+    was lost is in ``truncated``, ``reports`` and ``lost``).
+    """
     reader = RecordingReader(path, warn=False, on_corrupt=on_corrupt)
     counts: dict = {}
     types: dict = {}

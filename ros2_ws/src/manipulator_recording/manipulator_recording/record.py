@@ -34,7 +34,6 @@ import time
 from dataclasses import dataclass
 from typing import Optional
 
-import rclpy
 from rclpy.node import Node
 
 from manipulator_common.runtime import STOP, run_node

@@ -1,31 +1,11 @@
 """``ros2 run manipulator_recording replay FILE [--rate R] [--loop] [--topics ...] [--no-clock]``:
 republish a recording (a minimal ``ros2 bag play``; rosbag2 is not on PyPI).
 
-Messages go out on their recorded topics, still serialized (raw publish; the Python class comes from
-the schema name ``pkg/msg/Type``), in log-time order (merged over the chunks, so the episodes of a
-headless recording, which all start at 0, play side by side), with the recorded spacing divided by
-``--rate``. Each topic's publisher offers the QoS recorded for it (``offered_qos_profiles``:
-reliability, durability, history depth, deadline, lifespan, liveliness; several different recorded
-offers are merged so that every original subscriber is served; ``--qos-depth`` overrides the depth).
-Topics are renamed with the usual ROS remapping (``--ros-args -r /train_ic1/joint_states:=/joint_states``).
-
-Unless ``--no-clock`` (or the recording has its own ``/clock``), ``rosgraph_msgs/Clock`` on ``/clock``
-carries the playback position in log time -- the log time of each message as it goes out, and in
-between, at ``--clock-hz``, the time reached -- so nodes with ``use_sim_time`` follow the recording;
-headless recordings (``evaluate -p record:=``, ``tune``'s ``tuning.mcap``) start it at 0.
-
-Arm markers: for every ``<ns>/joint_states`` (sensor_msgs/JointState) topic, when the file has no
-visualization_msgs/MarkerArray topic, ``visualization_msgs/MarkerArray`` of the arm and of its recent
-end-effector path go out on ``<ns>/arm_markers`` (``--markers-hz``, arm from ``--arm-params``; built by
-``manipulator_sim.markers``).
-
-``--wait-for-subscribers S`` waits up to S seconds for every data topic to have a subscriber before
-starting; ``--delay S`` sleeps before starting.
-
-Bad input (missing or unreadable file, not MCAP, no replayable topic) prints one line on stderr and
-exits 1. A truncated recording (writer killed) is replayed up to its last complete chunk, a damaged
-chunk is skipped, each after a one-line warning saying what is lost; a topic whose type is not
-installed is left out with a warning. SIGINT / SIGTERM stop the replay (exit 0).
+Messages go out raw on their recorded topics in log-time order with the recorded spacing divided by
+``--rate``, each topic with its recorded QoS; ``/clock`` carries the playback position and
+``<ns>/arm_markers`` show the arm of every ``<ns>/joint_states``. Bad input prints one line and
+exits 1; a truncated or damaged recording plays what is readable after a one-line warning. The
+options and the behaviour in detail: ``docs/recording.md``, "Command line".
 """
 from __future__ import annotations
 
@@ -37,7 +17,6 @@ import warnings
 from dataclasses import dataclass, field
 from typing import Optional
 
-import rclpy
 from rclpy.node import Node
 
 from manipulator_common.runtime import STOP, run_node
@@ -59,18 +38,23 @@ def parse_args(argv):
     ap.add_argument("path", metavar="FILE", help="recording: FILE.mcap or a rosbag2 directory")
     ap.add_argument("-r", "--rate", type=float, default=1.0, help="playback rate factor (> 0)")
     ap.add_argument("-l", "--loop", action="store_true", help="start again at the end")
-    ap.add_argument("--topics", nargs="+", default=None, metavar="TOPIC", help="replay only these topics")
+    ap.add_argument("--topics", nargs="+", default=None, metavar="TOPIC",
+                    help="replay only these topics")
     ap.add_argument("--no-clock", action="store_true", help="do not publish /clock")
-    ap.add_argument("--clock-hz", type=float, default=100.0, help="/clock publications per wall second (max)")
+    ap.add_argument("--clock-hz", type=float, default=100.0,
+                    help="/clock publications per wall second (max)")
     ap.add_argument("--no-markers", action="store_true", help="do not publish arm markers")
-    ap.add_argument("--markers-hz", type=float, default=30.0, help="arm marker arrays per wall second (max)")
-    ap.add_argument("--arm-params", default="", metavar="YAML", help="arm parameters for the markers")
+    ap.add_argument("--markers-hz", type=float, default=30.0,
+                    help="arm marker arrays per wall second (max)")
+    ap.add_argument("--arm-params", default="", metavar="YAML",
+                    help="arm parameters for the markers")
     ap.add_argument("--frame-id", default="world", help="frame of the arm markers")
     ap.add_argument("--qos-depth", type=int, default=None,
                     help="publisher history depth (default: the recorded one)")
     ap.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
                     help="wait up to S s until every data topic has a subscriber")
-    ap.add_argument("--delay", type=float, default=0.0, metavar="S", help="sleep S s before playing")
+    ap.add_argument("--delay", type=float, default=0.0, metavar="S",
+                    help="sleep S s before playing")
     args = ap.parse_args(argv)
     if not args.rate > 0:
         ap.error(f"--rate must be > 0, got {args.rate:g}")
@@ -108,9 +92,9 @@ def one_line_warnings():
         yield
 
 
-# =====================================================================================================
+# =================================================================================================
 # the plan: everything that can be wrong with the file, found before ROS starts
-# =====================================================================================================
+# =================================================================================================
 @dataclass
 class ReplayTopic:
     topic: str
@@ -137,8 +121,9 @@ class ReplayPlan:
 
 
 def plan_replay(path, topics_=None, qos_depth: Optional[int] = None) -> ReplayPlan:
-    """Open the recording and decide what to publish; raises :class:`McapIOError` with one line when
-    nothing can be replayed."""
+    """Open the recording and decide what to publish; raises :class:`McapIOError` with one line
+    when nothing can be replayed.
+    """
     reader = RecordingReader(path, on_corrupt="skip")
     complete = reader.has_summary()
     channels = reader.channels()
@@ -161,7 +146,8 @@ def plan_replay(path, topics_=None, qos_depth: Optional[int] = None) -> ReplayPl
         except McapIOError as exc:
             plan.skipped[topic] = f"unknown schema: {exc}"
             continue
-        qos, note = replay_qos(parse_qos_yaml(channel.metadata.get("offered_qos_profiles", "")), qos_depth)
+        qos, note = replay_qos(parse_qos_yaml(channel.metadata.get("offered_qos_profiles", "")),
+                               qos_depth)
         plan.topics[topic] = ReplayTopic(topic, type_name, cls, qos, note)
     plan.has_clock = CLOCK_TOPIC in plan.topics
     if not plan.topics:
@@ -170,9 +156,9 @@ def plan_replay(path, topics_=None, qos_depth: Optional[int] = None) -> ReplayPl
     return plan
 
 
-# =====================================================================================================
+# =================================================================================================
 # the node
-# =====================================================================================================
+# =================================================================================================
 class _Markers:
     """Arm MarkerArrays for the joint_states topics (manipulator_sim.markers)."""
 
@@ -248,7 +234,8 @@ class ReplayNode(Node):
             time.sleep(0.02)
         # /clock and marker listeners are optional: give them a moment once the data topics match
         extra = ([self.clock_pub] if self.clock_pub is not None else []) + \
-            ([st["pub"] for st in self.markers.topics.values()] if self.markers is not None else [])
+            ([st["pub"] for st in self.markers.topics.values()]
+             if self.markers is not None else [])
         t_extra = min(t_wait, time.monotonic() + 1.0)
         while extra and time.monotonic() < t_extra and not STOP:
             if all(p.get_subscription_count() > 0 for p in extra):
@@ -306,12 +293,14 @@ class ReplayNode(Node):
 
     def wait_for_acks(self, seconds: float = 2.0) -> bool:
         """Wait (at most ``seconds`` in all) until the reliable subscribers have acknowledged every
-        message, so the last ones are not lost when the publishers go away; True if all were."""
+        message, so the last ones are not lost when the publishers go away; True if all were.
+        """
         from rclpy.duration import Duration
 
         deadline = time.monotonic() + seconds
         ok = True
-        for pub in list(self.pubs.values()) + ([self.clock_pub] if self.clock_pub is not None else []):
+        for pub in list(self.pubs.values()) + ([self.clock_pub]
+                                               if self.clock_pub is not None else []):
             left = max(deadline - time.monotonic(), 0.0)
             ok = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))) and ok
         return ok
@@ -330,7 +319,9 @@ class ReplayNode(Node):
 
 
 def main(args=None) -> int:
-    """``args``: the full command line (program name first), ROS arguments (--ros-args ...) allowed."""
+    """``args``: the full command line (program name first), ROS arguments (--ros-args ...)
+    allowed.
+    """
     from rclpy.utilities import remove_ros_args
 
     argv = list(sys.argv if args is None else args)
@@ -344,8 +335,8 @@ def main(args=None) -> int:
         for topic, why in plan.skipped.items():
             _say("warning", f"not replaying {topic}: {why}")
         if not plan.complete:
-            _say("warning", f"{options.path} has no valid summary (truncated: the writer was killed?); "
-                            f"replaying up to its last complete chunk")
+            _say("warning", f"{options.path} has no valid summary (truncated: the writer was "
+                            "killed?); replaying up to its last complete chunk")
 
         def make_node():
             try:
@@ -362,7 +353,8 @@ def main(args=None) -> int:
                 print(f"replay: playing {options.path} ({len(node.pubs)} topics) at rate "
                       f"{options.rate:g}" + (" in a loop" if options.loop else ""), flush=True)
                 node.play()
-                if not STOP:  # the last samples reach reliable subscribers before the publishers go
+                # the last samples reach reliable subscribers before the publishers go
+                if not STOP:
                     node.wait_for_acks(2.0)
                 print(f"replay: published {node.published} messages", flush=True)
             except McapIOError as exc:

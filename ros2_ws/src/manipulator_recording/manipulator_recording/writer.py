@@ -1,31 +1,11 @@
-"""Writing MCAP recordings as rosbag2's MCAP storage plugin (Jazzy) writes them, safe against SIGKILL.
+"""Writing MCAP recordings as rosbag2's MCAP storage plugin (Jazzy) writes them, SIGKILL-safe.
 
-What a file written by :class:`McapRecorder` holds:
-
-* header profile ``ros2``, library ``manipulator_recording/<v>; mcap-python/<v>``;
-* one Schema per type: name ``pkg/msg/Type``, encoding ``ros2msg``, data = the full definition text
-  (:func:`~manipulator_recording.msgdefs.message_definition`);
-* one Channel per topic: message encoding ``cdr``, metadata ``offered_qos_profiles`` (a YAML string,
-  rosbag2 format 9) and ``topic_type_hash`` (``RIHS01_...``);
-* messages with log time = receive time (headless: simulated time) and publish time;
-* chunks (zstd by default) of at most ``chunk_size`` uncompressed bytes (256 KiB) -- on live writes also
-  cut every ``flush_interval_s`` (1 s) -- each with its CRC, each handed to the kernel the moment it is
-  complete (no user-space buffer), so a killed process loses at most the chunk in progress;
-* a Metadata record ``rosbag2`` (``serialized_metadata``: the bag-info YAML, version 9) at the start and
-  again, complete, at close; then the summary (schemas, channels, statistics, chunk indexes), with its
-  CRC and the data section's CRC.
-
-A path ending in ``.mcap`` is that one file; any other path is a rosbag2 directory ``path/`` holding
-``path/<name>_0.mcap`` and, at close, ``metadata.yaml``.
-
-A write that fails (disk full, I/O error, file size limit) raises :class:`McapIOError` saying what is
-on disk (the messages of the complete chunks) and what is lost (the chunk in progress); the recorder
-then refuses further writes (each one raises, so a caller can count them) and :meth:`close` leaves the
-file readable up to its last complete chunk.
-
-Signals: :meth:`McapRecorder.close` is idempotent; an ``atexit`` hook and the signal policy's forced
-exit (:mod:`manipulator_common.runtime`) close every recorder still open, and a write in progress is
-a shielded section that the forced exit lets finish.
+:class:`McapRecorder` writes a ``.mcap`` file or a rosbag2 directory (``metadata.yaml`` at close);
+each chunk goes to the kernel the moment it is complete, so a killed process loses at most the
+chunk in progress, and a failed write raises :class:`McapIOError` saying what is on disk. The
+signal policy (:mod:`manipulator_common.runtime`) lets a write in progress finish; its forced exit
+and an ``atexit`` hook close every recorder still open. What a file holds, the two layouts, failed
+writes and signals: ``docs/recording.md`` ("File format", "Signals and crashes").
 """
 from __future__ import annotations
 
@@ -34,7 +14,8 @@ import os
 import sys
 import threading
 import time
-from importlib.metadata import PackageNotFoundError, version as _pkg_version
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version as _pkg_version
 from pathlib import Path
 from typing import Iterable, Optional
 
@@ -43,7 +24,13 @@ from mcap.writer import CompressionType, Writer
 from manipulator_common.runtime import STOP, on_forced_exit
 
 from .errors import McapIOError, os_error_text
-from .msgdefs import message_definition, normalize_type_name, parse_qos_yaml, qos_profiles_yaml, type_hash
+from .msgdefs import (
+    message_definition,
+    normalize_type_name,
+    parse_qos_yaml,
+    qos_profiles_yaml,
+    type_hash,
+)
 
 __all__ = ["McapRecorder", "close_all_recorders", "LIBRARY", "DEFAULT_CHUNK_SIZE",
            "DEFAULT_FLUSH_INTERVAL_S", "ROSBAG2_VERSION"]
@@ -64,11 +51,12 @@ DEFAULT_CHUNK_SIZE = 256 * 1024
 DEFAULT_FLUSH_INTERVAL_S = 1.0
 
 
-# =====================================================================================================
+# =================================================================================================
 # the file
-# =====================================================================================================
+# =================================================================================================
 class _FdSink:
-    """Unbuffered file for mcap's Writer: every record it hands over goes straight to the kernel."""
+    """Unbuffered file for mcap's Writer: every record it hands over goes straight to the kernel.
+    """
 
     _os_write = staticmethod(os.write)   # a seam for tests that inject write errors
 
@@ -78,7 +66,8 @@ class _FdSink:
         try:
             self._fd = os.open(path, flags, 0o644)
         except FileExistsError:
-            raise McapIOError(f"{path} exists already (pass overwrite=True to replace it)") from None
+            raise McapIOError(f"{path} exists already (pass "
+                              "overwrite=True to replace it)") from None
         except OSError as exc:
             raise McapIOError(f"cannot create {path}: {os_error_text(exc)}") from None
         self._pos = 0
@@ -88,7 +77,8 @@ class _FdSink:
         mv = memoryview(data)
         total = len(mv)
         while mv:
-            n = self._os_write(self._fd, mv)  # OSError (ENOSPC, EIO, EFBIG, ...) goes to McapRecorder
+            # OSError (ENOSPC, EIO, EFBIG, ...) goes to McapRecorder
+            n = self._os_write(self._fd, mv)
             self._pos += n
             mv = mv[n:]
         if total:
@@ -111,10 +101,10 @@ class _FdSink:
             os.close(fd)
 
 
-# =====================================================================================================
-# the signal policy (manipulator_common.runtime): a write in progress is a shielded section, and the
-# forced exit closes every open recorder
-# =====================================================================================================
+# =================================================================================================
+# the signal policy (manipulator_common.runtime): a write in progress is a shielded section, and
+# the forced exit closes every open recorder
+# =================================================================================================
 _OPEN_RECORDERS: set = set()
 _OPEN_LOCK = threading.Lock()
 
@@ -148,31 +138,33 @@ def _is_raw(obj) -> bool:
     return isinstance(obj, (bytes, bytearray, memoryview))
 
 
-# =====================================================================================================
+# =================================================================================================
 # the recorder
-# =====================================================================================================
+# =================================================================================================
 class McapRecorder:
     """An MCAP recording being written (a context manager).
 
     ``path`` ending in ``.mcap``: that single file. Otherwise a rosbag2 directory ``path/`` holding
-    ``<name>_0.mcap`` and, at close, ``metadata.yaml``. An existing target raises :class:`McapIOError`
-    unless ``overwrite=True``.
+    ``<name>_0.mcap`` and, at close, ``metadata.yaml``. An existing target raises
+    :class:`McapIOError` unless ``overwrite=True``.
 
-    ``chunk_size``: uncompressed bytes per chunk; ``flush_interval_s``: on :meth:`write`, a chunk is also
-    cut when this long has passed since the last one (live recordings at low rates); ``compression``:
-    'zstd' | 'lz4' | 'none'; ``custom_data``: str->str written to the bag info's ``custom_data``;
-    ``fsync``: fsync after every chunk (power loss, not only a crash).
+    ``chunk_size``: uncompressed bytes per chunk; ``flush_interval_s``: on :meth:`write`, a chunk
+    is also cut when this long has passed since the last one (live recordings at low rates);
+    ``compression``: 'zstd' | 'lz4' | 'none'; ``custom_data``: str->str written to the bag info's
+    ``custom_data``; ``fsync``: fsync after every chunk (power loss, not only a crash).
 
-    Counters: :attr:`message_count` (accepted), :attr:`durable_count` (in complete chunks handed to the
-    kernel), :attr:`pending_count` (in the chunk in progress), :attr:`counts` per topic, :attr:`error`
-    (the :class:`McapIOError` of a failed write, or None).
+    Counters: :attr:`message_count` (accepted), :attr:`durable_count` (in complete chunks handed to
+    the kernel), :attr:`pending_count` (in the chunk in progress), :attr:`counts` per topic,
+    :attr:`error` (the :class:`McapIOError` of a failed write, or None).
     """
 
     def __init__(self, path, *, chunk_size: int = DEFAULT_CHUNK_SIZE,
-                 flush_interval_s: Optional[float] = DEFAULT_FLUSH_INTERVAL_S, compression: str = "zstd",
-                 overwrite: bool = False, custom_data: Optional[dict] = None, fsync: bool = False):
+                 flush_interval_s: Optional[float] = DEFAULT_FLUSH_INTERVAL_S,
+                 compression: str = "zstd", overwrite: bool = False,
+                 custom_data: Optional[dict] = None, fsync: bool = False):
         p = Path(path)
-        comp = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE,
+        comp = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
+                "none": CompressionType.NONE,
                 "": CompressionType.NONE}.get(str(compression).lower())
         if comp is None:
             raise McapIOError(f"unknown compression '{compression}' (zstd, lz4 or none)")
@@ -191,7 +183,8 @@ class McapRecorder:
                         raise McapIOError(f"{p} exists and is not a directory")
                     if any(p.iterdir()):
                         if not overwrite:
-                            raise McapIOError(f"{p} exists already (pass overwrite=True to replace it)")
+                            raise McapIOError(f"{p} exists already (pass "
+                                              "overwrite=True to replace it)")
                         for f in list(p.glob("*.mcap")) + [p / "metadata.yaml"]:
                             if f.is_file():
                                 f.unlink()
@@ -204,8 +197,8 @@ class McapRecorder:
         self._sink = _FdSink(self.file_path, overwrite)
         self._fsync = fsync
         self._lock = threading.RLock()
-        self._writer = Writer(self._sink, chunk_size=int(chunk_size), compression=comp, enable_crcs=True,
-                              enable_data_crcs=True)
+        self._writer = Writer(self._sink, chunk_size=int(chunk_size), compression=comp,
+                              enable_crcs=True, enable_data_crcs=True)
         self._flush_interval = flush_interval_s
         self._last_flush = time.monotonic()
         self._schemas: dict = {}     # type -> schema id
@@ -221,15 +214,17 @@ class McapRecorder:
         self._closed = False
         try:
             self._writer.start(profile="ros2", library=LIBRARY)
-            # a first (empty) bag info: rosbag2 reads the QoS strings as format 9 even if the process dies
-            self._writer.add_metadata("rosbag2", {"serialized_metadata": self._bag_info_yaml(inner=True)})
+            # a first (empty) bag info: rosbag2 reads the QoS strings as format 9 even if the
+            # process dies
+            self._writer.add_metadata("rosbag2",
+                                      {"serialized_metadata": self._bag_info_yaml(inner=True)})
         except OSError as exc:
             self._sink.close()
             raise McapIOError(f"cannot write {self.file_path}: {os_error_text(exc)}") from None
         with _OPEN_LOCK:
             _OPEN_RECORDERS.add(self)
 
-    # -- failure --------------------------------------------------------------------------------------
+    # -- failure ----------------------------------------------------------------------------------
     @property
     def durable_count(self) -> int:
         """Messages in complete chunks already handed to the kernel (they survive a SIGKILL)."""
@@ -237,10 +232,11 @@ class McapRecorder:
 
     def _fail(self, exc: OSError, doing: str, writes_before: Optional[int] = None,
               current: bool = False) -> McapIOError:
-        """Record a failed write. ``writes_before``: the sink's complete writes before the operation --
-        if the first write since (a chunk) completed, the chunk in progress is on disk (only its index
-        is not) and nothing is lost; else its messages are. ``current``: a message being written is
-        lost too (the caller gets the exception)."""
+        """Record a failed write. ``writes_before``: the sink's complete writes before the
+        operation -- if the first write since (a chunk) completed, the chunk in progress is on disk
+        (only its index is not) and nothing is lost; else its messages are. ``current``: a message
+        being written is lost too (the caller gets the exception).
+        """
         if writes_before is not None and self._sink.writes > writes_before:
             self.pending_count = 0
         self.lost_count += self.pending_count
@@ -248,8 +244,9 @@ class McapRecorder:
         also = " (and the message being written)" if current else ""
         self.error = McapIOError(
             f"{self.file_path}: {doing} failed at byte {self._sink.tell()}: {os_error_text(exc)}; "
-            f"{self.durable_count} messages are on disk in complete chunks, the {self.lost_count} messages "
-            f"of the chunk in progress{also} are lost, and the recorder takes no more messages")
+            f"{self.durable_count} messages are on disk in complete chunks, the {self.lost_count} "
+            f"messages of the chunk in progress{also} are lost, and the recorder takes no more "
+            "messages")
         return self.error
 
     def _check_open(self):
@@ -259,12 +256,15 @@ class McapRecorder:
         if self._closed:
             raise McapIOError(f"recording {self.path} is closed: message not written")
 
-    # -- topics ---------------------------------------------------------------------------------------
-    def add_topic(self, topic: str, type_name, *, qos_profiles=None, type_description_hash: Optional[str] = None,
+    # -- topics -----------------------------------------------------------------------------------
+    def add_topic(self, topic: str, type_name, *, qos_profiles=None,
+                  type_description_hash: Optional[str] = None,
                   definition: Optional[str] = None) -> int:
-        """Register ``topic`` with ``type_name`` (``pkg/msg/Type`` or a message class); returns the channel
-        id. ``qos_profiles``: list of QoS dicts / rclpy QoSProfiles or a YAML string (default
-        ``DEFAULT_QOS``). Registering a topic again with the same type returns the same id."""
+        """Register ``topic`` with ``type_name`` (``pkg/msg/Type`` or a message class); returns the
+        channel id. ``qos_profiles``: list of QoS dicts / rclpy QoSProfiles or a YAML string
+        (default ``DEFAULT_QOS``). Registering a topic again with the same type returns the same
+        id.
+        """
         tname = normalize_type_name(type_name)
         if not topic.startswith("/"):
             topic = "/" + topic
@@ -296,26 +296,29 @@ class McapRecorder:
 
     @property
     def topics(self) -> dict:
-        """topic -> type of the registered topics."""
+        """The registered topics: topic -> type."""
         return {t: i["type"] for t, i in self._topic_info.items()}
 
     @property
     def counts(self) -> dict:
-        """topic -> messages accepted."""
+        """The messages accepted per topic: topic -> count."""
         return dict(self._counts)
 
-    # -- messages -------------------------------------------------------------------------------------
+    # -- messages ---------------------------------------------------------------------------------
     def write(self, topic: str, msg, log_time_ns: int, publish_time_ns: Optional[int] = None,
               sequence: int = 0) -> None:
-        """Write one message: an rclpy message (serialized with rclpy.serialization) or CDR bytes. A topic
-        not yet added is added with the message's type (rclpy messages only). Raises
-        :class:`McapIOError` if the message is not written (closed or failed recorder, failed write)."""
+        """Write one message: an rclpy message (serialized with rclpy.serialization) or CDR bytes.
+        A topic not yet added is added with the message's type (rclpy messages only). Raises
+        :class:`McapIOError` if the message is not written (closed or failed recorder, failed
+        write).
+        """
         with self._lock:
             self._check_open()
             cid = self._channels.get(topic)
             if cid is None:
                 if _is_raw(msg):
-                    raise McapIOError(f"topic {topic} was not added (add_topic) and raw bytes carry no type")
+                    raise McapIOError(f"topic {topic} was not added (add_topic) and raw bytes "
+                                      "carry no type")
                 cid = self.add_topic(topic, type(msg))
             if _is_raw(msg):
                 data = bytes(msg)
@@ -329,16 +332,17 @@ class McapRecorder:
             writes = self._sink.writes
             try:
                 try:
-                    self._writer.add_message(channel_id=cid, log_time=lt, data=data, publish_time=pt,
-                                             sequence=int(sequence) & 0xFFFFFFFF)
+                    self._writer.add_message(channel_id=cid, log_time=lt, data=data,
+                                             publish_time=pt, sequence=int(sequence) & 0xFFFFFFFF)
                 except OSError as exc:
-                    if self._sink.writes > writes:   # its chunk is on disk (the index write failed)
+                    if self._sink.writes > writes:  # its chunk is on disk (the index write failed)
                         self._account(topic, 1, lt, lt)
                         self._fail(exc, "writing", writes)
                         return
                     raise self._fail(exc, "writing", writes, current=True) from None
                 self._account(topic, 1, lt, lt)
-                if self._sink.writes != writes:   # the message completed a chunk, which is on disk now
+                # the message completed a chunk, which is on disk now
+                if self._sink.writes != writes:
                     self.pending_count = 0
                 if self._flush_interval is not None:
                     now = time.monotonic()
@@ -352,8 +356,9 @@ class McapRecorder:
                 _leave(entered)
 
     def write_many(self, items: Iterable) -> int:
-        """Write (topic, cdr_bytes, log_time_ns, publish_time_ns, sequence) tuples of added topics, in
-        order, as one deferred-signal section (the bulk path of ``write_episode``)."""
+        """Write (topic, cdr_bytes, log_time_ns, publish_time_ns, sequence) tuples of added topics,
+        in order, as one deferred-signal section (the bulk path of ``write_episode``).
+        """
         n = 0
         with self._lock:
             self._check_open()
@@ -419,7 +424,8 @@ class McapRecorder:
                 _leave(entered)
 
     def flush(self) -> None:
-        """End the chunk in progress and hand it to the kernel (it survives a SIGKILL from now on)."""
+        """End the chunk in progress and hand it to the kernel (it survives a SIGKILL from now on).
+        """
         with self._lock:
             if self._closed or self.error is not None:
                 return
@@ -433,8 +439,11 @@ class McapRecorder:
                 _leave(entered)
 
     def maybe_flush(self) -> None:
-        """:meth:`flush` if ``flush_interval_s`` has passed since the last chunk (call it from a timer)."""
-        if self._flush_interval is not None and time.monotonic() - self._last_flush >= self._flush_interval:
+        """:meth:`flush` if ``flush_interval_s`` has passed since the last chunk (call it from a
+        timer).
+        """
+        if (self._flush_interval is not None
+                and time.monotonic() - self._last_flush >= self._flush_interval):
             self.flush()
 
     def _flush_locked(self, now):
@@ -444,7 +453,7 @@ class McapRecorder:
             self._sink.fsync()
         self._last_flush = now
 
-    # -- bag info -------------------------------------------------------------------------------------
+    # -- bag info ---------------------------------------------------------------------------------
     def _bag_info(self) -> dict:
         start = self._t_min if self._t_min is not None else 0
         duration = (self._t_max - self._t_min) if self._t_min is not None else 0
@@ -464,7 +473,8 @@ class McapRecorder:
             "compression_mode": "",
             "relative_file_paths": [rel],
             "files": [{"path": rel, "starting_time": {"nanoseconds_since_epoch": int(start)},
-                       "duration": {"nanoseconds": int(duration)}, "message_count": int(self.message_count)}],
+                       "duration": {"nanoseconds": int(duration)},
+                       "message_count": int(self.message_count)}],
             "custom_data": dict(self.custom_data) if self.custom_data else None,
             "ros_distro": ROS_DISTRO,
         }
@@ -476,12 +486,13 @@ class McapRecorder:
         doc = info if inner else {"rosbag2_bagfile_information": info}
         return yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
 
-    # -- closing --------------------------------------------------------------------------------------
+    # -- closing ----------------------------------------------------------------------------------
     def close(self) -> None:
         """Finish the file (last chunk, bag info, summary, footer) and, for a directory, write
-        metadata.yaml. Safe to call more than once. After a failed write only the file descriptor is
-        closed (the file reads back up to its last complete chunk). Raises :class:`McapIOError` if
-        finishing fails (what is on disk and what is lost)."""
+        metadata.yaml. Safe to call more than once. After a failed write only the file descriptor
+        is closed (the file reads back up to its last complete chunk). Raises :class:`McapIOError`
+        if finishing fails (what is on disk and what is lost).
+        """
         with self._lock:
             if self._closed:
                 return
@@ -494,8 +505,8 @@ class McapRecorder:
                     if self.error is None:
                         self._writer.flush()
                         self.pending_count = 0
-                        self._writer.add_metadata("rosbag2",
-                                                  {"serialized_metadata": self._bag_info_yaml(inner=True)})
+                        self._writer.add_metadata(
+                            "rosbag2", {"serialized_metadata": self._bag_info_yaml(inner=True)})
                         self._writer.finish()
                         if self._fsync:
                             self._sink.fsync()
@@ -504,7 +515,8 @@ class McapRecorder:
                 finally:
                     try:
                         self._sink.close()
-                    except OSError as exc:  # pragma: no cover - close(2) reporting a deferred error
+                    # close(2) reporting a deferred error
+                    except OSError as exc:  # pragma: no cover
                         failure = failure or self._fail(exc, "closing")
                     with _OPEN_LOCK:
                         _OPEN_RECORDERS.discard(self)
@@ -517,8 +529,9 @@ class McapRecorder:
                         tmp.write_text(self._bag_info_yaml(inner=False))
                         os.replace(tmp, meta)
                     except OSError as exc:
-                        raise McapIOError(f"{meta}: cannot write: {os_error_text(exc)} (the recording "
-                                          f"{self.file_path} itself is complete)") from None
+                        raise McapIOError(f"{meta}: cannot write: {os_error_text(exc)} (the "
+                                          f"recording {self.file_path} itself is "
+                                          "complete)") from None
             finally:
                 _leave(entered)
 
@@ -540,6 +553,7 @@ class McapRecorder:
         return False
 
     def __repr__(self):
-        return f"McapRecorder({str(self.path)!r}, messages={self.message_count}, closed={self._closed})"
+        return (f"McapRecorder({str(self.path)!r}, "
+                f"messages={self.message_count}, closed={self._closed})")
 
 

@@ -1,6 +1,7 @@
-"""Shared helpers of the manipulator_recording tests that run the executables over DDS (loopback, the
-ROS_DOMAIN_ID of the test session): the command lines, a private rclpy context for the test's own nodes,
-stopping processes."""
+"""Shared helpers of the manipulator_recording tests that run the executables over DDS (loopback,
+the ROS_DOMAIN_ID of the test session): the command lines, a private rclpy context for the test's
+own nodes, stopping processes.
+"""
 import os
 import shutil
 import subprocess

@@ -1,7 +1,8 @@
-"""manipulator_recording.cdr and the headless episode encodings: byte-equal to rclpy's serialization of
-the same messages (alignment padding aside: Fast-CDR leaves it uninitialised, ours is zero) and to the
-DDS payload an rclpy publisher sends; every episode topic, /joint_torques_stamped included, decodes to
-the message the live nodes build."""
+"""manipulator_recording.cdr and the headless episode encodings: byte-equal to rclpy's
+serialization of the same messages (alignment padding aside: Fast-CDR leaves it uninitialised, ours
+is zero) and to the DDS payload an rclpy publisher sends; every episode topic,
+/joint_torques_stamped included, decodes to the message the live nodes build.
+"""
 import numpy as np
 import pytest
 
@@ -20,8 +21,9 @@ def _padding_mask(layout):
 
 
 def _same_but_padding(ours: bytes, theirs: bytes, mask):
-    """Equal byte for byte except alignment padding; rclpy's serialize_message also returns a few bytes
-    past the end of the payload (its buffer), which are not part of the message."""
+    """Equal byte for byte except alignment padding; rclpy's serialize_message also returns a few
+    bytes past the end of the payload (its buffer), which are not part of the message.
+    """
     assert len(theirs) >= len(ours)
     a = np.frombuffer(ours, np.uint8)
     b = np.frombuffer(theirs[:len(ours)], np.uint8)
@@ -30,7 +32,8 @@ def _same_but_padding(ours: bytes, theirs: bytes, mask):
 
 
 @pytest.mark.parametrize("frame_id", ["", "w", "world", "base_link_x"])
-@pytest.mark.parametrize("sizes", [(3, 3, 3), (3, 0, 3), (3, 3, 0), (0, 0, 0), (1, 2, 3), (0, 0, 3)])
+@pytest.mark.parametrize("sizes",
+                         [(3, 3, 3), (3, 0, 3), (3, 3, 0), (0, 0, 0), (1, 2, 3), (0, 0, 3)])
 def test_joint_state_encoder_matches_rclpy(frame_id, sizes):
     from rclpy.serialization import deserialize_message, serialize_message
     from sensor_msgs.msg import JointState
@@ -43,7 +46,8 @@ def test_joint_state_encoder_matches_rclpy(frame_id, sizes):
     msg = JointState()
     msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10**9)
     msg.header.frame_id = frame_id
-    msg.name, msg.position, msg.velocity, msg.effort = list(names), pos.tolist(), vel.tolist(), eff.tolist()
+    msg.name, msg.position, msg.velocity, msg.effort = (list(names), pos.tolist(),
+                                                        vel.tolist(), eff.tolist())
     lay = mr.joint_state_layout(tuple(names), frame_id, *sizes)
     assert len(ours) == lay.size
     _same_but_padding(ours, serialize_message(msg), _padding_mask(lay))
@@ -76,8 +80,9 @@ def test_vectorized_encoders_equal_the_single_ones():
 
 
 def _live_messages(i, ep):
-    """The messages the live nodes publish for step i (plant: joint_states; controller: the command on
-    joint_torques and joint_torques_stamped, reference, tracking_error), built with rclpy."""
+    """The messages the live nodes publish for step i (plant: joint_states; controller: the command
+    on joint_torques and joint_torques_stamped, reference, tracking_error), built with rclpy.
+    """
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
 
@@ -93,7 +98,8 @@ def _live_messages(i, ep):
     return {
         topics.JOINT_STATES: js(ep["q"][i], ep["qd"][i], ep["tau"][i]),
         topics.JOINT_TORQUES: Float64MultiArray(data=list(ep["tau_cmd"][i])),
-        topics.JOINT_TORQUES_STAMPED: js(effort=ep["tau_cmd"][i]),   # manipulator_sim.lockstep.stamped_command
+        # manipulator_sim.lockstep.stamped_command
+        topics.JOINT_TORQUES_STAMPED: js(effort=ep["tau_cmd"][i]),
         topics.REFERENCE: js(ep["q_ref"][i], ep["qd_ref"][i], ep["qdd_ref"][i]),
         topics.TRACKING_ERROR: js(ep["q_ref"][i] - ep["q"][i], ep["v"][i], ep["tau_cmd"][i]),
     }
@@ -101,27 +107,32 @@ def _live_messages(i, ep):
 
 def _episode(n, seed=0):
     rng = np.random.default_rng(seed)
-    d = {k: rng.standard_normal((n, 3)) for k in ("q", "qd", "tau", "tau_cmd", "q_ref", "qd_ref", "qdd_ref", "v")}
+    d = {k: rng.standard_normal((n, 3))
+         for k in ("q", "qd", "tau", "tau_cmd", "q_ref", "qd_ref", "qdd_ref", "v")}
     d["t"] = np.arange(n) * 1e-3
     return d
 
 
 def test_headless_episode_bytes_equal_rclpy_serialization(tmp_path):
-    """Every topic of a headless episode: the recorded bytes are rclpy's serialization of the message the
-    live node builds (padding aside), and deserialize to exactly that message; /joint_torques has an
-    empty layout, /joint_torques_stamped carries the state's stamp, the joint names and the command."""
+    """Every topic of a headless episode: the recorded bytes are rclpy's serialization of the
+    message the live node builds (padding aside), and deserialize to exactly that message;
+    /joint_torques has an empty layout, /joint_torques_stamped carries the state's stamp, the joint
+    names and the command.
+    """
     from rclpy.serialization import deserialize_message, serialize_message
 
     ep = _episode(40)
     path = tmp_path / "e.mcap"
     with McapRecorder(path) as rec:
-        mr.write_episode(rec, "", t=ep["t"], q=ep["q"], qd=ep["qd"], tau=ep["tau"], tau_cmd=ep["tau_cmd"],
+        mr.write_episode(rec, "", t=ep["t"], q=ep["q"], qd=ep["qd"], tau=ep["tau"],
+                         tau_cmd=ep["tau_cmd"],
                          q_ref=ep["q_ref"], qd_ref=ep["qd_ref"], qdd_ref=ep["qdd_ref"], v=ep["v"])
     by_topic = {}
     for m in mr.RecordingReader(path).iter_raw():
         by_topic.setdefault(m.topic, []).append(m)
     assert set(by_topic) == set(topics.EPISODE_TOPICS)
-    assert {t: by_topic[t][0].type_name for t in by_topic} == {t: topics.TYPES[t] for t in topics.EPISODE_TOPICS}
+    assert {t: by_topic[t][0].type_name for t in by_topic} == {t: topics.TYPES[t]
+                                                               for t in topics.EPISODE_TOPICS}
     for i in (0, 17, 39):
         for topic, live in _live_messages(i, ep).items():
             ours = by_topic[topic][i].data
@@ -132,12 +143,14 @@ def test_headless_episode_bytes_equal_rclpy_serialization(tmp_path):
             diff = np.nonzero(a != b)[0]
             assert np.all(a[diff] == 0), (topic, diff)
             assert deserialize_message(ours, type(live)) == live, topic
-            assert by_topic[topic][i].log_time_ns == by_topic[topic][i].publish_time_ns == round(ep["t"][i] * 1e9)
+            assert (by_topic[topic][i].log_time_ns == by_topic[topic][i].publish_time_ns
+                    == round(ep["t"][i] * 1e9))
 
 
 def test_dds_payload_equals_ours(tmp_path):
-    """Over DDS (a private rclpy context, loopback): what an rclpy publisher sends for a JointState and a
-    Float64MultiArray is the payload our encoder writes, same length, padding aside."""
+    """Over DDS (a private rclpy context, loopback): what an rclpy publisher sends for a JointState
+    and a Float64MultiArray is the payload our encoder writes, same length, padding aside.
+    """
     import rclpy
     from rclpy.context import Context
     from rclpy.node import Node
@@ -156,13 +169,15 @@ def test_dds_payload_equals_ours(tmp_path):
                                      QoSProfile(depth=10), raw=True)
         pj = node.create_publisher(JointState, f"{base}/js", 10)
         pf = node.create_publisher(Float64MultiArray, f"{base}/fa", 10)
-        from rclpy.executors import SingleThreadedExecutor
         import time
+
+        from rclpy.executors import SingleThreadedExecutor
 
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
         t0 = time.monotonic()
-        while (pj.get_subscription_count() == 0 or pf.get_subscription_count() == 0) and time.monotonic() - t0 < 10:
+        while (pj.get_subscription_count() == 0
+               or pf.get_subscription_count() == 0) and time.monotonic() - t0 < 10:
             ex.spin_once(timeout_sec=0.05)
         js = JointState()
         js.header.stamp.sec, js.header.stamp.nanosec = 3, 4

@@ -1,12 +1,13 @@
-"""Issue 9 fault injection: SIGKILL of ``record`` at seeded random points while a 1 kHz publisher (a
-process of this test) runs. Every file must read back up to its last complete chunk (the same messages
-mcap's own stream reader finds in its complete chunks), and every message that reads back must be
-byte-identical to what was sent, in order (each message carries its sequence number as its stamp; its
-bytes are a deterministic function of that number).
+"""Issue 9 fault injection: SIGKILL of ``record`` at seeded random points while a 1 kHz publisher
+(a process of this test) runs. Every file must read back up to its last complete chunk (the same
+messages mcap's own stream reader finds in its complete chunks), and every message that reads back
+must be byte-identical to what was sent, in order (each message carries its sequence number as its
+stamp; its bytes are a deterministic function of that number).
 
 CI: one round of 5 recorders killed at 5 points over ~3 s. Longer (a benchmark run):
-``RECORDING_FAULT_ROUNDS=6 RECORDING_FAULT_KILLS=10`` (60 kill points); ``RECORDING_FAULT_SEED`` picks
-the points."""
+``RECORDING_FAULT_ROUNDS=6 RECORDING_FAULT_KILLS=10`` (60 kill points);
+``RECORDING_FAULT_SEED`` picks the points.
+"""
 import os
 import subprocess
 import sys
@@ -30,7 +31,8 @@ SEED = int(os.environ.get("RECORDING_FAULT_SEED", "9"))
 TOPIC = f"/{H.TAG}/fault"
 FLUSH_S = 0.25
 
-# the publisher: message i = a JointState stamped i ns whose values are a function of i, sent as raw bytes
+# the publisher: message i = a JointState stamped i ns whose values are a
+# function of i, sent as raw bytes
 PUBLISHER = textwrap.dedent("""
     import sys, time
     import numpy as np
@@ -61,7 +63,8 @@ MESSAGES = textwrap.dedent("""
         rng = np.random.default_rng(i)
         n = int(rng.integers(0, 4))
         return encode_joint_state(i, JOINT_NAMES[:n] if n else (), rng.standard_normal(n),
-                                  rng.standard_normal(n), rng.standard_normal(n), frame_id="f" * int(rng.integers(0, 9)))
+                                  rng.standard_normal(n), rng.standard_normal(n),
+                                  frame_id="f" * int(rng.integers(0, 9)))
 """)
 
 
@@ -92,7 +95,8 @@ def _complete_chunk_messages(path):
         try:
             for rec in StreamReader(Strict(f), emit_chunks=True).records:
                 if isinstance(rec, Chunk):
-                    out += [r.data for r in breakup_chunk(rec, validate_crc=True) if isinstance(r, Message)]
+                    out += [r.data for r in breakup_chunk(rec, validate_crc=True)
+                            if isinstance(r, Message)]
         except EndOfFile:
             pass
     return out
@@ -103,7 +107,7 @@ def test_sigkill_record_at_random_points(tmp_path, round_):
     sys.path.insert(0, str(tmp_path))
     (tmp_path / "_fault_messages.py").write_text(MESSAGES)
     (tmp_path / "publisher.py").write_text(PUBLISHER)
-    from _fault_messages import message   # noqa: E402  (the same function the publisher uses)
+    from _fault_messages import message  # noqa: E402  (the same function the publisher uses)
 
     rng = np.random.default_rng([SEED, round_])
     kill_after = np.sort(rng.uniform(0.3, 3.0, KILLS))
@@ -115,8 +119,10 @@ def test_sigkill_record_at_random_points(tmp_path, round_):
         for k in range(KILLS):
             out = tmp_path / f"kill{k}.mcap"
             recs.append((out, subprocess.Popen(
-                H.cmd("record", "-o", out, "--topics", TOPIC, "--chunk-size", 16384, "--flush-interval", FLUSH_S,
-                      "--qos-depth", 1000), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+                H.cmd("record", "-o", out, "--topics", TOPIC, "--chunk-size", 16384,
+                      "--flush-interval", FLUSH_S,
+                      "--qos-depth", 1000), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                      text=True)))
         for out, proc in recs:    # every recorder subscribed
             line = ""
             t0 = time.monotonic()
@@ -147,19 +153,23 @@ def test_sigkill_record_at_random_points(tmp_path, round_):
         with warnings.catch_warnings(record=True) as w:
             warnings.simplefilter("always")
             msgs = list(mr.RecordingReader(out).iter_raw())
-        assert all(issubclass(x.category, mr.TruncatedRecordingWarning) for x in w), [str(x.message) for x in w]
-        # up to the last complete chunk: exactly what mcap's own reader finds in the complete chunks
+        assert all(issubclass(x.category,
+                              mr.TruncatedRecordingWarning)
+                   for x in w), [str(x.message) for x in w]
+        # up to the last complete chunk: exactly what mcap's own reader
+        # finds in the complete chunks
         assert [m.data for m in msgs] == _complete_chunk_messages(out)
         # byte-identical to what was sent, in order
         seqs = [_stamp(m.data) for m in msgs]
-        assert all(m.topic == TOPIC and m.type_name == topics.TYPES[topics.JOINT_STATES] for m in msgs)
+        assert all(m.topic == TOPIC
+                   and m.type_name == topics.TYPES[topics.JOINT_STATES] for m in msgs)
         assert all(m.data == message(i) for m, i in zip(msgs, seqs)), out
         assert seqs == sorted(set(seqs)), "out of order or repeated"
         gaps = sum(b - a - 1 for a, b in zip(seqs, seqs[1:]))
         lost_tail_ms = (killed_at - msgs[-1].log_time_ns) / 1e6 if msgs else float("nan")
-        report.append(f"kill at {after:.2f} s: {len(msgs)} messages ({seqs[0] if seqs else '-'}.."
-                      f"{seqs[-1] if seqs else '-'}), {gaps} missing in between, last one {lost_tail_ms:.0f} ms "
-                      f"before the kill")
+        report.append(f"kill at {after:.2f} s: {len(msgs)} messages "
+                      f"({seqs[0] if seqs else '-'}..{seqs[-1] if seqs else '-'}), {gaps} missing "
+                      f"in between, last one {lost_tail_ms:.0f} ms before the kill")
         total += len(msgs)
         if after > 1.5:   # by then at least one chunk (cut every FLUSH_S) is complete
             assert msgs, f"no complete chunk after {after:.2f} s"

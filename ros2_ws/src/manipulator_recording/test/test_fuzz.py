@@ -1,11 +1,13 @@
-"""Issue 9 property-based fuzzing (hypothesis): the MCAP reader and ``replay`` on truncated files and
-flipped / overwritten / spliced bytes give a one-line error or the recovered messages -- never a hang,
-never a traceback, and never a message that was not in the original file.
+"""Issue 9 property-based fuzzing (hypothesis): the MCAP reader and ``replay`` on truncated files
+and flipped / overwritten / spliced bytes give a one-line error or the recovered messages -- never
+a hang, never a traceback, and never a message that was not in the original file.
 
-CI: ``RECORDING_FUZZ_EXAMPLES`` reader cases (default 150, in process) and ``RECORDING_FUZZ_REPLAYS``
-replay runs (default 6, each a ``ros2 run manipulator_recording replay`` process), derandomized (the same
-cases every run). A larger run: ``RECORDING_FUZZ_EXAMPLES=3000 RECORDING_FUZZ_REPLAYS=60
-RECORDING_FUZZ_RANDOM=1`` (random cases). Each test prints what the cases gave."""
+CI: ``RECORDING_FUZZ_EXAMPLES`` reader cases (default 150, in process) and
+``RECORDING_FUZZ_REPLAYS`` replay runs (default 6, each a ``ros2 run manipulator_recording
+replay`` process), derandomized (the same cases every run). A larger run:
+``RECORDING_FUZZ_EXAMPLES=3000 RECORDING_FUZZ_REPLAYS=60 RECORDING_FUZZ_RANDOM=1`` (random cases).
+Each test prints what the cases gave.
+"""
 import collections
 import os
 import subprocess
@@ -34,7 +36,8 @@ COMMON = dict(database=None, derandomize=DERANDOMIZE, deadline=timedelta(seconds
 
 def _build(path, compression, chunk_size=2048):
     """A small recording: two overlapping headless episodes (all topics, metrics), a String topic,
-    metadata; many chunks."""
+    metadata; many chunks.
+    """
     from std_msgs.msg import String
 
     rng = np.random.default_rng(5)
@@ -57,7 +60,8 @@ def bases(tmp_path_factory):
     out = {}
     for comp in ("zstd", "lz4", "none"):
         p = _build(d / f"base_{comp}.mcap", comp)
-        out[comp] = (p.read_bytes(), [(m.topic, m.log_time_ns, m.data) for m in mr.RecordingReader(p).iter_raw()])
+        out[comp] = (p.read_bytes(),
+                     [(m.topic, m.log_time_ns, m.data) for m in mr.RecordingReader(p).iter_raw()])
     return out
 
 
@@ -66,10 +70,13 @@ def mutations(draw, size):
     """A list of edits of a file of ``size`` bytes."""
     edits = []
     last = max(size - 1, 0)
-    # positions: hypothesis favours small integers (the magic, the header); the fraction spreads them out
-    position = st.one_of(st.integers(0, last), st.floats(0, 1, exclude_max=True).map(lambda f: int(f * last)))
+    # positions: hypothesis favours small integers (the magic, the header); the
+    # fraction spreads them out
+    position = st.one_of(st.integers(0, last),
+                         st.floats(0, 1, exclude_max=True).map(lambda f: int(f * last)))
     for _ in range(draw(st.integers(1, 3))):
-        kind = draw(st.sampled_from(["truncate", "flip", "flip", "overwrite", "delete", "duplicate"]))
+        kind = draw(st.sampled_from(["truncate", "flip", "flip",
+                                     "overwrite", "delete", "duplicate"]))
         pos = draw(position)
         if kind == "truncate":
             edits.append(("truncate", pos, 0, b""))
@@ -123,13 +130,15 @@ def test_reader_on_damaged_files(bases, tmp_path_factory, data):
             with warnings.catch_warnings(record=True) as w:
                 warnings.simplefilter("always")
                 try:
-                    for m in mr.RecordingReader(path, on_corrupt=mode).iter_raw(log_time_order=order):
+                    for m in mr.RecordingReader(path, on_corrupt=mode).iter_raw(
+                            log_time_order=order):
                         got.append((m.topic, m.log_time_ns, m.data))
                     outcome.append("read" + ("+warn" if w else ""))
                 except mr.McapIOError as exc:
                     assert "\n" not in str(exc), str(exc)
                     outcome.append("error")
-            assert all(issubclass(x.category, mr.RecordingWarning) for x in w), [str(x.message) for x in w]
+            assert all(issubclass(x.category, mr.RecordingWarning) for x in w), [
+                str(x.message) for x in w]
             assert all("\n" not in str(x.message) for x in w)
             # never a message that was not sent; in file order, in the original order
             if order:

@@ -1,9 +1,10 @@
-"""``ros2 run manipulator_recording record`` / ``replay`` over real DDS (loopback, ROS_DOMAIN_ID from the
-environment): record a test publisher's topic, stop with SIGINT / SIGTERM (a file with its summary and the
-counts per topic), losses counted and printed (issue 9: nothing dropped silently), replay at --rate 10 to
-a test subscriber (count, order, /clock, timing), replay a headless episode (simulated-time /clock, arm
-markers) with the recorded QoS, the one-line errors and warnings of bad files, and the clean ends on
-SIGINT / SIGTERM (exit 0 within 5 s, no traceback)."""
+"""``ros2 run manipulator_recording record`` / ``replay`` over real DDS (loopback, ROS_DOMAIN_ID
+from the environment): record a test publisher's topic, stop with SIGINT / SIGTERM (a file with its
+summary and the counts per topic), losses counted and printed (issue 9: nothing dropped silently),
+replay at --rate 10 to a test subscriber (count, order, /clock, timing), replay a headless episode
+(simulated-time /clock, arm markers) with the recorded QoS, the one-line errors and warnings of bad
+files, and the clean ends on SIGINT / SIGTERM (exit 0 within 5 s, no traceback).
+"""
 import re
 import resource
 import signal
@@ -48,10 +49,12 @@ def _record_topic(ros, tmp_out, topic, n, hz, sig, extra=(), preexec_fn=None):
 
     node = ros.node(f"{TAG}_pub_{sig}_{len(ros.nodes)}")
     pub = node.create_publisher(JointState, topic, QoSProfile(depth=100))
-    rec = subprocess.Popen(H.cmd("record", "-o", tmp_out, "--topics", topic, *extra), stdout=subprocess.PIPE,
+    rec = subprocess.Popen(H.cmd("record", "-o", tmp_out, "--topics", topic, *extra),
+                           stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True, preexec_fn=preexec_fn)
     try:
-        ros.spin(until=lambda: pub.get_subscription_count() > 0 or rec.poll() is not None, timeout=30)
+        ros.spin(until=lambda: pub.get_subscription_count() > 0
+                 or rec.poll() is not None, timeout=30)
         assert rec.poll() is None and pub.get_subscription_count() > 0, "recorder never subscribed"
         ros.spin(0.3)
         sent = []
@@ -82,11 +85,13 @@ def _subscribe(ros, name, topic, clock=True, markers_topic=None):
     # time of each message = its DDS source timestamp (when replay published it), not the time it
     # arrived here: delivery bunches up on a loaded machine, publication does not
     node.create_subscription(JointState, topic,
-                             lambda m, info: got["js"].append((info["source_timestamp"] * 1e-9, m)),
+                             lambda m,
+                             info: got["js"].append((info["source_timestamp"] * 1e-9, m)),
                              QoSProfile(depth=1000))
     if clock:
         node.create_subscription(Clock, topics.CLOCK,
-                                 lambda m: got["clock"].append(m.clock.sec * 10**9 + m.clock.nanosec),
+                                 lambda m: got["clock"].append(m.clock.sec * 10**9
+                                                               + m.clock.nanosec),
                                  QoSProfile(depth=1000))
     if markers_topic:
         node.create_subscription(MarkerArray, markers_topic, lambda m: got["markers"].append(m),
@@ -95,8 +100,8 @@ def _subscribe(ros, name, topic, clock=True, markers_topic=None):
 
 
 def _replay(ros, *args, timeout=40, during=None):
-    proc = subprocess.Popen(H.cmd("replay", *args, "--wait-for-subscribers", 10), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(H.cmd("replay", *args, "--wait-for-subscribers", 10),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         if during is not None:
             during(proc)
@@ -108,9 +113,9 @@ def _replay(ros, *args, timeout=40, during=None):
     return proc.returncode, out, err
 
 
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 # record
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 def test_record_sigint_then_replay_rate_10(ros, tmp_path):
     topic = f"/{TAG}/state"
     out = tmp_path / "live"
@@ -118,7 +123,8 @@ def test_record_sigint_then_replay_rate_10(ros, tmp_path):
     rc, text, err, sent = _record_topic(ros, out, topic, n, hz, signal.SIGINT)
     assert rc == 0, text + err
     assert f"subscribed to {topic}" in text and "(signal SIGINT)" in text
-    assert f"record:   {topic}: received {n}, written {n}\n" in text and "record: no message lost" in text
+    assert (f"record:   {topic}: received {n}, written {n}\n" in text
+            and "record: no message lost" in text)
     assert "Traceback" not in err
     from mcap.reader import make_reader
 
@@ -130,8 +136,9 @@ def test_record_sigint_then_replay_rate_10(ros, tmp_path):
     assert [m.topic for m in msgs] == [topic] * n
     decoded = [m for _, _, _, m in mr.read_messages(out)]
     assert [int(m.position[0]) for m in decoded] == list(range(n))
-    assert [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in decoded] == [s for _, s in sent]
-    assert [m.sequence for m in msgs] == list(range(1, n + 1))      # the publisher's sequence numbers
+    assert [m.header.stamp.sec * 10**9
+            + m.header.stamp.nanosec for m in decoded] == [s for _, s in sent]
+    assert [m.sequence for m in msgs] == list(range(1, n + 1))  # the publisher's sequence numbers
     for m, (_, stamp) in zip(msgs, sent):
         assert m.publish_time_ns <= m.log_time_ns < m.publish_time_ns + 2 * 10**9
         assert abs(m.publish_time_ns - stamp) < 50 * 10**6
@@ -149,7 +156,8 @@ def test_record_sigint_then_replay_rate_10(ros, tmp_path):
     recorded_span = (logs[-1] - logs[0]) / 1e9
     assert recorded_span > 1.5
     assert 0.3 * recorded_span / 10 < span < 0.6 * recorded_span, (span, recorded_span)
-    # /clock: the log times of the messages (ignore values between them and other /clock publishers)
+    # /clock: the log times of the messages (ignore values between them and other /clock
+    # publishers)
     clocks = [c for c in got["clock"] if c in set(logs)]
     assert clocks and clocks == sorted(clocks)
     assert clocks[0] == logs[0] and clocks[-1] == logs[-1]
@@ -158,9 +166,11 @@ def test_record_sigint_then_replay_rate_10(ros, tmp_path):
 def test_record_sigterm_single_file(ros, tmp_path):
     topic = f"/{TAG}/term"
     out = tmp_path / "term.mcap"
-    rc, text, err, sent = _record_topic(ros, out, topic, 10, 50.0, signal.SIGTERM, extra=("--flush-interval", 0.2))
+    rc, text, err, sent = _record_topic(ros, out, topic, 10, 50.0, signal.SIGTERM,
+                                        extra=("--flush-interval", 0.2))
     assert rc == 0, text + err
-    assert "(signal SIGTERM)" in text and "record: no message lost" in text and "Traceback" not in err
+    assert ("(signal SIGTERM)" in text and "record: no message lost" in text
+            and "Traceback" not in err)
     info = mr.recording_info(out)
     assert info["has_summary"] and not info["truncated"]
     assert info["counts"][topic] == 10 and info["topics"][topic] == "sensor_msgs/msg/JointState"
@@ -174,9 +184,11 @@ def _file_size_limit(nbytes):
 
 
 def test_record_failed_writes_are_counted_and_reported(ros, tmp_path):
-    """Issue 9: the file hits a size limit (EFBIG, as a full disk would be ENOSPC) while recording: no
-    traceback, no silent drop -- every message after the failure is counted as not written, the losses
-    are logged, the counts printed, the exit code is 1, and the file reads back what it says it wrote."""
+    """Issue 9: the file hits a size limit (EFBIG, as a full disk would be ENOSPC) while recording:
+    no traceback, no silent drop -- every message after the failure is counted as not written, the
+    losses are logged, the counts printed, the exit code is 1, and the file reads back what it says
+    it wrote.
+    """
     topic = f"/{TAG}/big"
     out = tmp_path / "limited.mcap"
     n = 300
@@ -191,7 +203,8 @@ def test_record_failed_writes_are_counted_and_reported(ros, tmp_path):
     received, written, lost, failed = map(int, m.groups())
     assert received == n and written + failed == n and lost == failed > 0
     assert f"record: LOST {lost} messages" in text
-    assert "File too large [EFBIG]" in err and "message not written" in err    # logged as it happened
+    # logged as it happened
+    assert "File too large [EFBIG]" in err and "message not written" in err
     wrote = int(re.search(r"record: wrote (\d+) messages", text).group(1))
     with pytest.warns(mr.TruncatedRecordingWarning):
         back = [int(msg.position[0]) for _, _, _, msg in mr.read_messages(out)]
@@ -200,7 +213,9 @@ def test_record_failed_writes_are_counted_and_reported(ros, tmp_path):
 
 def test_message_path_counts_every_loss(ros, capsys):
     """The recorder's message path (in process, a fake recording): publisher sequence gaps, the
-    middleware's message_lost events and failed writes are counted per topic and printed at the end."""
+    middleware's message_lost events and failed writes are counted per
+    topic and printed at the end.
+    """
     from types import SimpleNamespace
 
     from manipulator_recording.record import RecorderNode, TopicStats
@@ -230,10 +245,11 @@ def test_message_path_counts_every_loss(ros, capsys):
     try:
         node.stats["/x"] = TopicStats("std_msgs/msg/String", publishers=1)
         node.stats["/y"] = TopicStats("std_msgs/msg/String", publishers=2)
-        for seq in (1, 2, 3, 7, 8):                      # 4, 5, 6 never arrived; the 5th write fails
+        for seq in (1, 2, 3, 7, 8):  # 4, 5, 6 never arrived; the 5th write fails
             node.on_message("/x", b"\x00\x01\x00\x00", {"publication_sequence_number": seq,
-                                                         "received_timestamp": seq, "source_timestamp": seq})
-        for seq in (1, 9, 2):                            # two publishers: sequence numbers interleave
+                                                        "received_timestamp": seq,
+                                                        "source_timestamp": seq})
+        for seq in (1, 9, 2):  # two publishers: sequence numbers interleave
             node.on_message("/y", b"\x00\x01\x00\x00", {"publication_sequence_number": seq})
         node.on_message_lost("/y", 2)
         x, y = node.stats["/x"], node.stats["/y"]
@@ -250,11 +266,13 @@ def test_message_path_counts_every_loss(ros, capsys):
     assert "record: LOST 6 messages" in printed
 
 
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 # replay
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 def test_replay_headless_episode_clock_and_markers(ros, tmp_path):
-    """A headless episode (simulated time from 0) replays with /clock = simulated time, and arm markers."""
+    """A headless episode (simulated time from 0) replays with /clock = simulated time, and arm
+    markers.
+    """
     n = 200
     t = np.arange(n) * 0.05                # 9.95 s of simulated time -> ~1 s at rate 10
     rng = np.random.default_rng(3)
@@ -263,7 +281,8 @@ def test_replay_headless_episode_clock_and_markers(ros, tmp_path):
     path = tmp_path / "episode.mcap"
     with mr.McapRecorder(path) as rec:
         mr.write_episode(rec, prefix, t=t, q=q, qd=q, tau=q, q_ref=q, qd_ref=q, qdd_ref=q)
-    node, got = _subscribe(ros, f"{TAG}_sub_ep", f"{prefix}/joint_states", markers_topic=f"{prefix}/arm_markers")
+    node, got = _subscribe(ros, f"{TAG}_sub_ep", f"{prefix}/joint_states",
+                           markers_topic=f"{prefix}/arm_markers")
     rc, out, err = _replay(ros, path, "--rate", 10, "--topics", f"{prefix}/joint_states")
     assert rc == 0, err
     assert len(got["js"]) == n
@@ -272,17 +291,20 @@ def test_replay_headless_episode_clock_and_markers(ros, tmp_path):
     assert 0.4 < span < 5.0, span
     stamps = set(np.round(t * 1e9).astype(np.int64).tolist())
     clocks = [c for c in got["clock"] if c in stamps]
-    assert clocks and clocks == sorted(clocks) and clocks[0] == 0 and clocks[-1] == round(t[-1] * 1e9)
-    between = [c for c in got["clock"] if c not in stamps]                  # the playback position between
-    assert all(0 < c < round(t[-1] * 1e9) for c in between)                # messages, at --clock-hz
-    assert got["markers"], "no arm markers"    # ~30 at 30 Hz; fewer when the subscription matches late
+    assert (clocks and clocks == sorted(clocks) and clocks[0] == 0
+            and clocks[-1] == round(t[-1] * 1e9))
+    between = [c for c in got["clock"] if c not in stamps]  # the playback position between
+    assert all(0 < c < round(t[-1] * 1e9) for c in between)  # messages, at --clock-hz
+    # ~30 at 30 Hz; fewer when the subscription matches late
+    assert got["markers"], "no arm markers"
     ma = got["markers"][-1]
     assert len(ma.markers) >= 3 and ma.markers[0].header.frame_id == "world"
 
 
 def test_replay_offers_the_recorded_qos(ros, tmp_path):
-    """A latched (transient local, depth 1) topic and a best-effort one keep their QoS on replay; the
-    latched message reaches a subscriber that joins after it was published."""
+    """A latched (transient local, depth 1) topic and a best-effort one keep their QoS on replay;
+    the latched message reaches a subscriber that joins after it was published.
+    """
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from std_msgs.msg import String
 
@@ -291,7 +313,8 @@ def test_replay_offers_the_recorded_qos(ros, tmp_path):
     path = tmp_path / "qos.mcap"
     with mr.McapRecorder(path) as rec:
         rec.add_topic(latched, "std_msgs/msg/String",
-                      qos_profiles=[{**mr.DEFAULT_QOS, "durability": "transient_local", "depth": 1}])
+                      qos_profiles=[{**mr.DEFAULT_QOS,
+                                     "durability": "transient_local", "depth": 1}])
         rec.add_topic(fast, "std_msgs/msg/Float64MultiArray",
                       qos_profiles=[{**mr.DEFAULT_QOS, "reliability": "best_effort"}])
         rec.write(latched, String(data="<robot/>"), 0)
@@ -313,8 +336,8 @@ def test_replay_offers_the_recorded_qos(ros, tmp_path):
                                  QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
         ros.spin(until=lambda: "late" in seen or proc.poll() is not None, timeout=20)
 
-    proc = subprocess.Popen(H.cmd("replay", path, "--no-clock", "--delay", 1.0), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(H.cmd("replay", path, "--no-clock", "--delay", 1.0),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         check(proc)
         out, err = proc.communicate(timeout=30)
@@ -378,21 +401,23 @@ def test_replay_truncated_and_damaged_files_warn_and_play(tmp_path):
     from mcap.reader import make_reader
 
     with open(full, "rb") as f:
-        ci = sorted(make_reader(f).get_summary().chunk_indexes, key=lambda c: c.chunk_start_offset)[2]
+        ci = sorted(make_reader(f).get_summary().chunk_indexes,
+                    key=lambda c: c.chunk_start_offset)[2]
     bad = bytearray(data)
     bad[ci.chunk_start_offset + ci.chunk_length - 5] ^= 0xFF
     (tmp_path / "bad.mcap").write_bytes(bytes(bad))
     rc, out, err = _replay_quick(tmp_path / "bad.mcap", "--rate", 100, "--no-markers")
     assert rc == 0 and "Traceback" not in err, err
-    assert f"chunk at bytes {ci.chunk_start_offset}-" in err and "skipped, its messages are lost" in err
+    assert (f"chunk at bytes {ci.chunk_start_offset}-" in err
+            and "skipped, its messages are lost" in err)
     published = int(re.search(r"published (\d+) messages", out).group(1))
     total = 3 * n
     assert total - 200 < published < total
 
 
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 # clean ends
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("exe", ["record", "replay"])
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_signal_ends_cleanly(tmp_path, exe, sig):
@@ -409,7 +434,8 @@ def test_signal_ends_cleanly(tmp_path, exe, sig):
             mr.write_episode(rec, f"/{TAG}/sig", t=t, q=q, qd=q, tau=q)
         args = (path, "--no-markers")
         ready = "replay: playing"
-    proc = subprocess.Popen(H.cmd(exe, *args), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(H.cmd(exe, *args), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
     try:
         line = ""
         t0 = time.monotonic()

@@ -1,7 +1,8 @@
 """manipulator_recording writer and reader: files that mcap + mcap-ros2-support AND the independent
-rosbags reader open with the same messages; rosbag2 metadata conventions; throughput; missing / garbage /
-unreadable / truncated / damaged files (issue 9: an I/O error is not "truncated", every error path says
-what was lost); failed writes; SIGINT, SIGTERM and SIGKILL of a recording process."""
+rosbags reader open with the same messages; rosbag2 metadata conventions; throughput; missing /
+garbage / unreadable / truncated / damaged files (issue 9: an I/O error is not "truncated", every
+error path says what was lost); failed writes; SIGINT, SIGTERM and SIGKILL of a recording process.
+"""
 import errno
 import io
 import os
@@ -18,27 +19,36 @@ import pytest
 import yaml
 
 import manipulator_recording as mr
-from manipulator_recording import (CorruptRecordingWarning, McapIOError, McapRecorder, TruncatedRecordingWarning,
-                                   read_messages, reader as reader_mod)
+from manipulator_recording import (
+    CorruptRecordingWarning,
+    McapIOError,
+    McapRecorder,
+    TruncatedRecordingWarning,
+    read_messages,
+)
+from manipulator_recording import reader as reader_mod
 from manipulator_sim import topics
 
 NAMES = topics.JOINT_NAMES
 NT = len(topics.EPISODE_TOPICS)   # topics per headless episode step
 
 
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 # helpers
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 def _episode(n=300, seed=0, h=1e-3):
     rng = np.random.default_rng(seed)
-    d = {k: rng.standard_normal((n, 3)) for k in ("q", "qd", "tau", "tau_cmd", "q_ref", "qd_ref", "qdd_ref", "v")}
+    d = {k: rng.standard_normal((n, 3))
+         for k in ("q", "qd", "tau", "tau_cmd", "q_ref", "qd_ref", "qdd_ref", "v")}
     d["t"] = np.arange(n) * h
     return d
 
 
 def _write_episode(rec, ep, prefix="", **kw):
-    return mr.write_episode(rec, prefix, t=ep["t"], q=ep["q"], qd=ep["qd"], tau=ep["tau"], tau_cmd=ep["tau_cmd"],
-                            q_ref=ep["q_ref"], qd_ref=ep["qd_ref"], qdd_ref=ep["qdd_ref"], v=ep["v"], **kw)
+    return mr.write_episode(rec, prefix, t=ep["t"], q=ep["q"], qd=ep["qd"], tau=ep["tau"],
+                            tau_cmd=ep["tau_cmd"],
+                            q_ref=ep["q_ref"], qd_ref=ep["qd_ref"], qdd_ref=ep["qdd_ref"],
+                            v=ep["v"], **kw)
 
 
 def _mcap_summary(path):
@@ -49,8 +59,9 @@ def _mcap_summary(path):
 
 
 def _reference_chunks(path):
-    """[(chunk offset, [(channel topic, log_time, data), ...]), ...] of the complete chunks, in file order,
-    from mcap's own stream reader (independent of ours); stops at a truncation."""
+    """[(chunk offset, [(channel topic, log_time, data), ...]), ...] of the complete chunks, in
+    file order, from mcap's own stream reader (independent of ours); stops at a truncation.
+    """
     from mcap.exceptions import EndOfFile
     from mcap.records import Channel, Chunk, Message
     from mcap.stream_reader import StreamReader, breakup_chunk
@@ -106,8 +117,8 @@ def _check_episode_decoded(decoded_by_topic, ep, prefix, n, offset_ns=0):
         np.testing.assert_array_equal(np.asarray(m.position), ep["q"][i])
         np.testing.assert_array_equal(np.asarray(m.velocity), ep["qd"][i])
         np.testing.assert_array_equal(np.asarray(m.effort), ep["tau"][i])
-        np.testing.assert_array_equal(np.asarray(decoded_by_topic[prefix + "/joint_torques"][i][1].data),
-                                      ep["tau_cmd"][i])
+        np.testing.assert_array_equal(
+            np.asarray(decoded_by_topic[prefix + "/joint_torques"][i][1].data), ep["tau_cmd"][i])
         st = decoded_by_topic[prefix + "/joint_torques_stamped"][i]
         assert st[0] == lt and st[1].header.stamp.sec * 10**9 + st[1].header.stamp.nanosec == lt
         assert list(st[1].name) == list(NAMES) and len(st[1].position) == 0
@@ -119,9 +130,9 @@ def _check_episode_decoded(decoded_by_topic, ep, prefix, n, offset_ns=0):
         np.testing.assert_array_equal(np.asarray(err.position), ep["q_ref"][i] - ep["q"][i])
 
 
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 # round trips: mcap + mcap_ros2, rosbags
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 def test_single_file_roundtrip_mcap_and_rosbags(tmp_path):
     from builtin_interfaces.msg import Time
     from rosgraph_msgs.msg import Clock
@@ -158,7 +169,8 @@ def test_single_file_roundtrip_mcap_and_rosbags(tmp_path):
     assert all(ci.compression == "zstd" for ci in summ.chunk_indexes)
     assert metas["run"] == {"controller": "pid"}
     bag = yaml.safe_load(metas["rosbag2"]["serialized_metadata"])
-    assert bag["version"] == 9 and bag["message_count"] == NT * 300 + 1 and bag["storage_identifier"] == "mcap"
+    assert (bag["version"] == 9 and bag["message_count"] == NT * 300 + 1
+            and bag["storage_identifier"] == "mcap")
     # the independent rosbags reader (its own MCAP parser, its own CDR decoder)
     from rosbags.highlevel import AnyReader
 
@@ -174,7 +186,8 @@ def test_single_file_roundtrip_mcap_and_rosbags(tmp_path):
     ref = [m for chunk in _reference_chunks(path) for m in chunk]
     assert _raw_all(path) == ref
     assert sorted(_raw_all(path), key=lambda x: x[1]) == \
-        [(m.topic, m.log_time_ns, m.data) for m in mr.RecordingReader(path).iter_raw(log_time_order=True)]
+        [(m.topic, m.log_time_ns, m.data)
+         for m in mr.RecordingReader(path).iter_raw(log_time_order=True)]
 
 
 def test_directory_form_metadata_yaml(tmp_path):
@@ -183,7 +196,8 @@ def test_directory_form_metadata_yaml(tmp_path):
     with McapRecorder(out) as rec:
         _write_episode(rec, ep1, mr.episode_prefix("pid", "train-ic1"))
         _write_episode(rec, ep2, mr.episode_prefix("nn pid", "2nd"), time_offset_ns=5 * 10**9,
-                       metrics={"candidate": 0, "scenario": "2nd", "cost": 1.5, "itse_per_joint": [1.0, 2.0, 3.0]})
+                       metrics={"candidate": 0, "scenario": "2nd", "cost": 1.5,
+                                "itse_per_joint": [1.0, 2.0, 3.0]})
     assert sorted(p.name for p in out.iterdir()) == ["bag_0.mcap", "metadata.yaml"]
     info = yaml.safe_load((out / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert info["version"] == 9 and info["storage_identifier"] == "mcap" and info["ros_distro"]
@@ -195,13 +209,16 @@ def test_directory_form_metadata_yaml(tmp_path):
     assert info["duration"]["nanoseconds"] == stats.message_end_time - stats.message_start_time
     assert info["duration"]["nanoseconds"] == 5 * 10**9 + round(ep2["t"][-1] * 1e9)
     assert info["files"][0]["message_count"] == n
-    counts = {t["topic_metadata"]["name"]: t["message_count"] for t in info["topics_with_message_count"]}
-    assert counts["/pid/train_ic1/joint_states"] == 200 and counts["/nn_pid/n2nd/tracking_error"] == 120
+    counts = {t["topic_metadata"]["name"]: t["message_count"]
+              for t in info["topics_with_message_count"]}
+    assert (counts["/pid/train_ic1/joint_states"] == 200
+            and counts["/nn_pid/n2nd/tracking_error"] == 120)
     assert counts["/nn_pid/n2nd/joint_torques_stamped"] == 120
     assert counts["/nn_pid/n2nd/episode_metrics"] == 1 and sum(counts.values()) == n
     for t in info["topics_with_message_count"]:
         md = t["topic_metadata"]
-        assert md["serialization_format"] == "cdr" and md["type_description_hash"].startswith("RIHS01_")
+        assert (md["serialization_format"] == "cdr"
+                and md["type_description_hash"].startswith("RIHS01_"))
         assert md["offered_qos_profiles"][0]["reliability"] == "reliable"
     from rosbags.highlevel import AnyReader
 
@@ -213,7 +230,8 @@ def test_directory_form_metadata_yaml(tmp_path):
     _check_episode_decoded(rb, ep1, "/pid/train_ic1", 200)
     assert rb["/nn_pid/n2nd/joint_states"][0][0] == 5 * 10**9
     metrics = rb["/nn_pid/n2nd/episode_metrics"][0][1]
-    assert metrics.scenario == "2nd" and metrics.cost == 1.5 and list(metrics.itse_per_joint) == [1, 2, 3]
+    assert (metrics.scenario == "2nd" and metrics.cost == 1.5
+            and list(metrics.itse_per_joint) == [1, 2, 3])
     got = {}
     for topic, _, lt, msg in read_messages(out):
         got.setdefault(topic, []).append((lt, msg))
@@ -222,17 +240,20 @@ def test_directory_form_metadata_yaml(tmp_path):
 
 
 def test_log_time_order_merges_overlapping_episodes(tmp_path):
-    """Two episodes from t=0 one after the other in the file: log-time order interleaves them (every
-    message once, times non-decreasing, ties in file order), also across the files of a directory and
-    for a truncated file (no summary)."""
+    """Two episodes from t=0 one after the other in the file: log-time order interleaves them
+    (every message once, times non-decreasing, ties in file order), also across the files of a
+    directory and for a truncated file (no summary).
+    """
     ep1, ep2 = _episode(400, 1), _episode(300, 2)
     path = tmp_path / "two.mcap"
     with McapRecorder(path, chunk_size=4096) as rec:
         _write_episode(rec, ep1, "/a")
         _write_episode(rec, ep2, "/b")
     file_order = _raw_all(path)
-    timed = [(m.topic, m.log_time_ns, m.data) for m in mr.RecordingReader(path).iter_raw(log_time_order=True)]
-    assert sorted(file_order, key=lambda x: x[1]) == timed     # Python's sort is stable: ties in file order
+    timed = [(m.topic, m.log_time_ns, m.data)
+             for m in mr.RecordingReader(path).iter_raw(log_time_order=True)]
+    # Python's sort is stable: ties in file order
+    assert sorted(file_order, key=lambda x: x[1]) == timed
     assert timed[:2 * NT] != file_order[:2 * NT]
     cut = tmp_path / "cut.mcap"
     data = path.read_bytes()
@@ -240,7 +261,8 @@ def test_log_time_order_merges_overlapping_episodes(tmp_path):
     with pytest.warns(TruncatedRecordingWarning):
         part = _raw_all(cut)
     with pytest.warns(TruncatedRecordingWarning):
-        part_timed = [(m.topic, m.log_time_ns, m.data) for m in mr.RecordingReader(cut).iter_raw(log_time_order=True)]
+        part_timed = [(m.topic, m.log_time_ns, m.data)
+                      for m in mr.RecordingReader(cut).iter_raw(log_time_order=True)]
     assert sorted(part, key=lambda x: x[1]) == part_timed and 0 < len(part) < len(file_order)
     # a directory of two files
     d = tmp_path / "dir"
@@ -248,7 +270,8 @@ def test_log_time_order_merges_overlapping_episodes(tmp_path):
     for name, ep, pre in (("x_0.mcap", ep1, "/a"), ("x_1.mcap", ep2, "/b")):
         with McapRecorder(d / name, chunk_size=4096) as rec:
             _write_episode(rec, ep, pre)
-    merged = [(m.topic, m.log_time_ns, m.data) for m in mr.RecordingReader(d).iter_raw(log_time_order=True)]
+    merged = [(m.topic, m.log_time_ns, m.data)
+              for m in mr.RecordingReader(d).iter_raw(log_time_order=True)]
     assert merged == timed
 
 
@@ -271,7 +294,8 @@ def test_existing_output_and_closed_recorder(tmp_path):
             r.write("/b", b"\x00\x01\x00\x00", 0)
     with pytest.raises(ValueError, match="'q' must have shape"):
         with McapRecorder(tmp_path / "z.mcap") as r:
-            mr.write_episode(r, t=np.arange(5), q=np.zeros((4, 3)), qd=np.zeros((5, 3)), tau=np.zeros((5, 3)))
+            mr.write_episode(r, t=np.arange(5), q=np.zeros((4, 3)),
+                             qd=np.zeros((5, 3)), tau=np.zeros((5, 3)))
     with pytest.raises(McapIOError, match="unknown compression"):
         McapRecorder(tmp_path / "c.mcap", compression="bz2")
     with pytest.raises(McapIOError, match="cannot create"):
@@ -295,9 +319,9 @@ def test_throughput_10s_episode(tmp_path):
     assert count == NT * 10_000
 
 
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 # bad files
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 def test_missing_garbage_empty_files(tmp_path):
     with pytest.raises(McapIOError, match="no such file"):
         read_messages(tmp_path / "nope.mcap")
@@ -334,7 +358,8 @@ def test_unknown_schema(tmp_path):
     _foreign_file(tmp_path / "pb.mcap", "foo.Bar", "protobuf", b"\x01\x02")
     with pytest.raises(McapIOError, match="unknown schema encoding 'protobuf'"):
         list(read_messages(tmp_path / "pb.mcap"))
-    _foreign_file(tmp_path / "bad.mcap", "foo_msgs/msg/Bar", "ros2msg", b"foo_msgs/Missing thing\n")
+    _foreign_file(tmp_path / "bad.mcap", "foo_msgs/msg/Bar", "ros2msg",
+                  b"foo_msgs/Missing thing\n")
     with pytest.raises(McapIOError, match="unknown schema|cannot decode"):
         list(read_messages(tmp_path / "bad.mcap"))
     # a self-contained definition of a type nobody installed still decodes
@@ -382,9 +407,9 @@ def test_truncated_file_reads_up_to_last_complete_chunk(tmp_path):
             assert info["truncated"] == [] and info["lost"] == []
 
 
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 # unreadable files (issue 9: not "truncated"; the file and the OS error named; what was lost said)
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 class _FailingFile(io.RawIOBase):
     """A file that raises OSError(err) once ``fail_at`` bytes have been read (seeks are fine)."""
 
@@ -441,8 +466,9 @@ def test_permission_error_names_file_and_error(tmp_path, monkeypatch):
 
 
 def test_io_error_is_not_reported_as_truncated(tmp_path, monkeypatch):
-    """An I/O error while reading the summary used to turn into "no summary" -> "truncated"; while reading
-    the data it must say how far the reading got and how much is not read."""
+    """An I/O error while reading the summary used to turn into "no summary" -> "truncated"; while
+    reading the data it must say how far the reading got and how much is not read.
+    """
     path = _episode_file(tmp_path)
     size = path.stat().st_size
     monkeypatch.setattr(reader_mod, "_open", lambda p: _FailingFile(p, size - 100))
@@ -456,25 +482,28 @@ def test_io_error_is_not_reported_as_truncated(tmp_path, monkeypatch):
             got.append(m)
     text = str(exc.value)
     assert text.startswith(f"{path}: cannot read at byte ") and "Input/output error [EIO]" in text
-    assert f"{len(got)} messages before it" in text and "bytes are not read" in text and len(got) > 0
+    assert (f"{len(got)} messages before it" in text
+            and "bytes are not read" in text and len(got) > 0)
     # a real I/O error from the kernel: /proc/self/mem at offset 0 gives EIO
     if Path("/proc/self/mem").exists():
-        with pytest.raises(McapIOError, match=r"/proc/self/mem: cannot read: Input/output error \[EIO\]"):
+        with pytest.raises(McapIOError,
+                           match=r"/proc/self/mem: cannot read: Input/output error \[EIO\]"):
             read_messages("/proc/self/mem")
 
 
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 # damaged files
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 def _chunk_positions(path):
     summ = _mcap_summary(path)
     return sorted((ci.chunk_start_offset, ci.chunk_length) for ci in summ.chunk_indexes)
 
 
 def test_damaged_chunk_raise_or_skip(tmp_path):
-    """A flipped byte inside a chunk's compressed data: the CRC (or zstd) catches it. Default: an error
-    naming the byte offset, what was read and what is not; on_corrupt='skip': every other chunk's
-    messages, a warning naming the skipped bytes and log-time range, and the report."""
+    """A flipped byte inside a chunk's compressed data: the CRC (or zstd) catches it. Default: an
+    error naming the byte offset, what was read and what is not; on_corrupt='skip': every other
+    chunk's messages, a warning naming the skipped bytes and log-time range, and the report.
+    """
     path = _episode_file(tmp_path)
     chunks = _reference_chunks(path)
     positions = _chunk_positions(path)
@@ -491,7 +520,8 @@ def test_damaged_chunk_raise_or_skip(tmp_path):
     text = str(exc.value)
     n_before = sum(len(c) for c in chunks[:k])
     assert len(got) == n_before
-    assert f"corrupt chunk at byte {off}" in text and f"read {k} complete chunks, {n_before} messages" in text
+    assert f"corrupt chunk at byte {off}" in text and (f"read {k} complete chunks, {n_before} "
+                                                       "messages") in text
     assert f"the remaining {len(data) - off} bytes are not read" in text
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
@@ -501,19 +531,22 @@ def test_damaged_chunk_raise_or_skip(tmp_path):
     (warn,) = [x for x in w if issubclass(x.category, CorruptRecordingWarning)]
     assert f"chunk at bytes {off}-{off + length} is corrupt" in str(warn.message)
     assert "skipped, its messages are lost" in str(warn.message)
-    with warnings.catch_warnings(record=True) as w:   # log-time order (through the chunk indexes) too
+    # log-time order (through the chunk indexes) too
+    with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
         timed = [(m.topic, m.log_time_ns, m.data)
                  for m in mr.RecordingReader(bad, on_corrupt="skip").iter_raw(log_time_order=True)]
     assert timed == sorted(expected, key=lambda x: x[1])
     assert any(f"chunk at bytes {off}-{off + length} is corrupt" in str(x.message) for x in w)
     info = mr.recording_info(bad, on_corrupt="skip")
-    assert info["message_count"] == len(expected) and info["reports"][0].skipped == [(off, off + length, "chunk")]
+    assert (info["message_count"] == len(expected)
+            and info["reports"][0].skipped == [(off, off + length, "chunk")])
 
 
 def test_damaged_record_length_resyncs_from_the_summary(tmp_path):
-    """A damaged record length in a complete file: not a truncation; with on_corrupt='skip' the reader
-    goes on at the next chunk its (valid) summary indexes."""
+    """A damaged record length in a complete file: not a truncation; with on_corrupt='skip' the
+    reader goes on at the next chunk its (valid) summary indexes.
+    """
     path = _episode_file(tmp_path)
     chunks = _reference_chunks(path)
     positions = _chunk_positions(path)
@@ -525,7 +558,8 @@ def test_damaged_record_length_resyncs_from_the_summary(tmp_path):
     bad.write_bytes(bytes(data))
     with pytest.raises(McapIOError, match=rf"corrupt record header at byte {off} "):
         list(mr.RecordingReader(bad).iter_raw())
-    with pytest.warns(CorruptRecordingWarning, match=rf"record header at bytes {off}-{positions[k + 1][0]}"):
+    with pytest.warns(CorruptRecordingWarning,
+                      match=rf"record header at bytes {off}-{positions[k + 1][0]}"):
         rest = _raw_all(bad, on_corrupt="skip")
     assert rest == [m for i, c in enumerate(chunks) if i != k for m in c]
 
@@ -541,24 +575,27 @@ def test_damaged_summary_reads_the_data(tmp_path):
     assert not reader.has_summary() and reader.summary_status(bad)[0] == "damaged"
     with pytest.warns(CorruptRecordingWarning, match="the data section is complete"):
         assert [(m.topic, m.log_time_ns, m.data) for m in reader.iter_raw()] == full
-    timed = [(m.topic, m.log_time_ns, m.data) for m in mr.RecordingReader(bad, warn=False).iter_raw(log_time_order=True)]
+    timed = [(m.topic, m.log_time_ns, m.data)
+             for m in mr.RecordingReader(bad, warn=False).iter_raw(log_time_order=True)]
     assert timed == sorted(full, key=lambda x: x[1])
 
 
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 # failed writes
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("where", ["chunk", "index"])
 def test_failed_write_says_what_is_on_disk_and_what_is_lost(tmp_path, where):
     """ENOSPC in the middle, on a chunk write (its messages are lost) or on the message-index write
-    after a complete chunk (nothing lost): McapIOError with the counts; further writes refused; the file
-    reads back exactly the messages reported on disk, in order."""
+    after a complete chunk (nothing lost): McapIOError with the counts; further writes refused; the
+    file reads back exactly the messages reported on disk, in order.
+    """
     path = tmp_path / "full_disk.mcap"
     rec = McapRecorder(path, chunk_size=2048, flush_interval_s=None, compression="none")
     rec.add_topic("/a", "std_msgs/msg/Float64MultiArray")
     state = {"written": 0}
 
-    def write(fd, mv):   # after 20 kB, fail the first chunk record (> 1 kB) or the first small record
+    # after 20 kB, fail the first chunk record (> 1 kB) or the first small record
+    def write(fd, mv):
         if state["written"] > 20_000 and ((len(mv) > 1000) == (where == "chunk")):
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
         state["written"] += len(mv)
@@ -588,9 +625,9 @@ def test_failed_write_says_what_is_on_disk_and_what_is_lost(tmp_path, where):
     assert back == list(range(rec.durable_count))
 
 
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 # signals
-# --------------------------------------------------------------------------------------------------
+# -------------------------------------------------------------------------------------------------
 WRITER_SCRIPT = textwrap.dedent("""
     import sys, time
     import manipulator_recording as m
@@ -604,8 +641,8 @@ WRITER_SCRIPT = textwrap.dedent("""
         # "with": a program that looks at the stop request; "atexit": one that never does (the
         # policy's forced exit closes the recorder)
         while not (mode == "with" and STOP):
-            rec.write("/joint_states", m.encode_joint_state(i * 10**6, JOINT_NAMES, [i, 0, 0], [0, 0, 0],
-                                                            [0, 0, 0]), i * 10**6)
+            rec.write("/joint_states", m.encode_joint_state(i * 10**6, JOINT_NAMES, [i, 0, 0],
+                                                            [0, 0, 0], [0, 0, 0]), i * 10**6)
             i += 1
             if i == 50:
                 print("READY", flush=True)
@@ -627,7 +664,8 @@ def _start_writer(tmp_path, path, mode):
     try:
         assert proc.stdout.readline().strip() == "READY"
         t0 = time.monotonic()
-        while (not Path(path).exists() or Path(path).stat().st_size < 30_000) and time.monotonic() - t0 < 20:
+        while (not Path(path).exists()
+               or Path(path).stat().st_size < 30_000) and time.monotonic() - t0 < 20:
             time.sleep(0.02)
         assert Path(path).stat().st_size >= 30_000
     except BaseException:
@@ -664,7 +702,8 @@ def test_sigint_sigterm_close_with_summary(tmp_path, sig, mode):
 
 def test_signal_during_bulk_write_is_a_stop_request(tmp_path):
     """SIGTERM arriving in the middle of a bulk write: the write completes, the stop is requested,
-    and the forced exit would wait for a write in progress (a shielded section)."""
+    and the forced exit would wait for a write in progress (a shielded section).
+    """
     from manipulator_common.runtime import STOP
 
     old = signal.getsignal(signal.SIGTERM)
@@ -703,4 +742,5 @@ def test_sigkill_keeps_every_completed_chunk(tmp_path):
     ref = [m for c in _reference_chunks(path) for m in c]
     assert len(msgs) == len(ref) > 0                  # all messages of all complete chunks
     assert [int(m[3].position[0]) for m in msgs] == list(range(len(msgs)))
-    assert all(m[1] == "sensor_msgs/msg/JointState" and list(m[3].name) == list(NAMES) for m in msgs)
+    assert all(m[1] == "sensor_msgs/msg/JointState"
+               and list(m[3].name) == list(NAMES) for m in msgs)

@@ -1,32 +1,12 @@
 """Three-link planar arm with point masses at the link ends (paper section 2, eqs. 1-35).
 
-Everything here imports without rclpy. The model is written once, as numba functions of scalars
-(inlined into their callers), so that the plant node, the controller's feedback linearization and the
-batch engine call the very same code:
-
-* :func:`mass_and_bias`, :func:`bias_terms`, :func:`accel` -- the model (eqs. 14-51);
-* :func:`rk4` -- one fixed step of classic RK4 with the torque held over the step;
-* :func:`plant` -- saturation, the optional external disturbance, :func:`rk4` and the divergence test:
-  THE step of the simulated plant, on the scalars of one episode;
-* :func:`plant_step_lanes` -- :func:`plant` over a lane of episodes of one scenario (arrays (6, W),
-  lane = column; the loop over lanes is innermost, so LLVM vectorizes it: W episodes per SIMD
-  instruction); :func:`plant_step` -- the same with a lane of one, what the plant node calls.
-
-Vectorization needs branch-free code without calls: the trigonometric functions are the polynomials
-of :mod:`manipulator_sim.vecmath` (``math.sin`` would be a scalar libm call), the divergence test is a
-product of comparisons, and division follows IEEE (``error_model="numpy"``: no Python exception
-branch). The scalar functions use only arithmetic and NumPy ufuncs, so with ``NUMBA_DISABLE_JIT=1``
-the same source runs as plain NumPy over arrays of episodes: that is the reference of
-``tools/bench_engine``, not a second implementation.
-
-The arm is described by a float64 vector ``arm = [m1, m2, m3, l1, l2, l3, g]`` (see
-:meth:`ArmParams.as_array`). Joint angles are relative, angle 1 measured from the x axis, gravity
-along -y, potential energy zero at y = 0.
-
-Derivation (and the typos of the printed equations, see ``shared/notes/paper-notes.md``): with
-``a = (m2+m3) l1 l2 sin q2``, ``b = m3 l1 l3 sin(q2+q3)``, ``c = m3 l2 l3 sin q3`` the Christoffel
-symbols of D(q) give the paper's P (centrifugal) and R (Coriolis) terms, with eq. 27's ``l_C1`` read as
-``l_A1``. The tests compare this against an independent sympy Euler-Lagrange derivation.
+The model is written once, as numba functions of scalars inlined into their callers, so that the
+plant node, the controller's feedback linearization and the batch engine run the very same code:
+the model (:func:`mass_and_bias`, :func:`bias_terms`, :func:`accel`), :func:`rk4`, :func:`plant`
+(THE plant step: saturation, disturbance, RK4, divergence test) and :func:`plant_step_lanes` /
+:func:`plant_step` over a lane of episodes. The arm is the vector ``[m1, m2, m3, l1, l2, l3, g]``
+(:meth:`ArmParams.as_array`). Imports without rclpy. The equations, their conventions and why the
+code is branch-free: ``docs/model.md``, sections 1-3.
 """
 from __future__ import annotations
 
@@ -46,11 +26,25 @@ ARM_VECTOR_SIZE = 7
 DEFAULT_DT = 1e-3
 #: Default torque limit (N m): the paper's [-200, 200].
 DEFAULT_TORQUE_LIMIT = 200.0
-#: Default bound on |joint velocity| (rad/s) beyond which an episode counts as diverged. The default
-#: trajectory needs < 1 rad/s; a loop that reaches 100 rad/s has lost the trajectory.
+#: Default bound on |joint velocity| (rad/s) beyond which an episode counts as diverged. The
+#: default trajectory needs < 1 rad/s; a loop that reaches 100 rad/s has lost the trajectory.
 DEFAULT_MAX_VELOCITY = 100.0
 
-# Index layout of the disturbance vector: tau_d = amplitude * sin(omega * t) for t_start <= t <= t_end.
+
+#: The most a joint may turn in one integration step (rad) before an episode counts as diverged.
+DIVERGENCE_ANGLE_PER_STEP = 1.0
+
+
+def divergence_velocity(h: float) -> float:
+    """|joint velocity| (rad/s) beyond which an episode has diverged: one radian per step (1000
+    rad/s at h = 1 ms), where the fixed RK4 step no longer resolves the motion (``docs/model.md``,
+    "Diverged, or over a safety limit"). A safety limit such as ``max_velocity`` lies far below it
+    and is reported, not an end."""
+    return DIVERGENCE_ANGLE_PER_STEP / h
+
+
+# Index layout of the disturbance vector: tau_d = amplitude * sin(omega * t)
+# for t_start <= t <= t_end.
 D_AMP, D_OMEGA, D_T0, D_T1 = range(4)
 NO_DISTURBANCE = np.zeros(4)
 
@@ -72,17 +66,21 @@ class ArmParams:
             try:
                 vals = tuple(float(v) for v in seq)
             except (TypeError, ValueError):
-                raise ValueError(f"arm parameter '{name}' must be a list of 3 numbers, got {seq!r}") from None
+                raise ValueError(f"arm parameter '{name}' must be a list of 3 numbers, got "
+                                 f"{seq!r}") from None
             if len(vals) != 3:
-                raise ValueError(f"arm parameter '{name}' must have 3 values (one per link), got {len(vals)}")
+                raise ValueError(f"arm parameter '{name}' must have 3 values "
+                                 f"(one per link), got {len(vals)}")
             for i, v in enumerate(vals):
                 if not math.isfinite(v) or v <= 0.0:
-                    raise ValueError(f"arm parameter '{name}[{i}]' must be a finite number > 0, got {v}")
+                    raise ValueError(f"arm parameter '{name}[{i}]' must be "
+                                     f"a finite number > 0, got {v}")
             object.__setattr__(self, name, vals)
         try:
             g = float(self.gravity)
         except (TypeError, ValueError):
-            raise ValueError(f"arm parameter 'gravity' must be a number, got {self.gravity!r}") from None
+            raise ValueError("arm parameter 'gravity' must be a "
+                             f"number, got {self.gravity!r}") from None
         if not math.isfinite(g) or g < 0.0:
             raise ValueError(f"arm parameter 'gravity' must be a finite number >= 0, got {g}")
         object.__setattr__(self, "gravity", g)
@@ -92,7 +90,8 @@ class ArmParams:
         return np.array([*self.masses, *self.lengths, self.gravity], dtype=np.float64)
 
     def with_payload_scale(self, scale: float) -> "ArmParams":
-        """A copy with the link-3 (end) mass multiplied by ``scale`` (the paper's +10 % test: 1.1)."""
+        """A copy with the link-3 (end) mass multiplied by ``scale`` (the paper's +10 % test: 1.1).
+        """
         if not math.isfinite(scale) or scale <= 0:
             raise ValueError(f"'payload_scale' must be a finite number > 0, got {scale}")
         m = list(self.masses)
@@ -102,15 +101,23 @@ class ArmParams:
     @classmethod
     def from_dict(cls, d: dict, source: str = "arm parameters") -> "ArmParams":
         if not isinstance(d, dict):
-            raise ValueError(f"{source}: expected a mapping with masses, lengths, gravity; got {type(d).__name__}")
+            raise ValueError(f"{source}: expected a mapping with masses, lengths, "
+                             f"gravity; got {type(d).__name__}")
         known = {"masses", "lengths", "gravity"}
         extra = set(d) - known
         if extra:
-            raise ValueError(f"{source}: unknown field(s) {sorted(extra)} (allowed: {sorted(known)})")
+            raise ValueError(f"{source}: unknown field(s) {sorted(extra)} (allowed: "
+                             f"{sorted(known)})")
         try:
             return cls(**{k: d[k] for k in known if k in d})
         except ValueError as exc:
             raise ValueError(f"{source}: {exc}") from None
+
+    @staticmethod
+    def check_file(path: str) -> None:
+        """A parameter check: '' (the defaults) or a readable arm parameters file."""
+        if path:
+            ArmParams.from_yaml(path)
 
     @classmethod
     def from_yaml(cls, path) -> "ArmParams":
@@ -137,9 +144,10 @@ class ArmParams:
 
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def _angles(q1, q2, q3):
-    """cos/sin of the joint angles and of their sums: three sin_cos calls (vectorizable polynomials,
-    :mod:`manipulator_sim.vecmath`), the sums by the angle-addition identities (this is the engine's
-    hot spot: five model evaluations per step)."""
+    """cos/sin of the joint angles and of their sums: three sin_cos calls (vectorizable
+    polynomials, :mod:`manipulator_sim.vecmath`), the sums by the angle-addition identities (this
+    is the engine's hot spot: five model evaluations per step).
+    """
     s1, c1 = sin_cos(q1)
     s2, c2 = sin_cos(q2)
     s3, c3 = sin_cos(q3)
@@ -240,7 +248,8 @@ def accel(q1, q2, q3, w1, w2, w3, t1, t2, t3, arm):
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def rk4(q1, q2, q3, w1, w2, w3, t1, t2, t3, arm, h):
     """One classic RK4 step of length ``h`` of the state (q, w) with the torques t held constant
-    over the step; returns the new state as a 6-tuple."""
+    over the step; returns the new state as a 6-tuple.
+    """
     a1, a2, a3 = accel(q1, q2, q3, w1, w2, w3, t1, t2, t3, arm)
     hh = 0.5 * h
     # k2
@@ -277,15 +286,17 @@ def mass_matrix_into(q, arm, out):
 def rk4_step(x, tau, arm, h, out):
     """One classic RK4 step of length ``h`` of the state ``x = [q1, q2, q3, w1, w2, w3]`` with the
     joint torques ``tau`` held constant over the step (:func:`rk4`). Writes the new state into
-    ``out`` (which may be ``x`` itself)."""
+    ``out`` (which may be ``x`` itself).
+    """
     r = rk4(x[0], x[1], x[2], x[3], x[4], x[5], tau[0], tau[1], tau[2], arm, h)
     out[0], out[1], out[2], out[3], out[4], out[5] = r
 
 
 @njit(cache=True, forceinline=True, fastmath={"contract"})
 def disturbance_torque(t, dist):
-    """External torque added to every joint at time t: ``A sin(omega t)`` for t0 <= t <= t1, else 0.
-    One value per step for every lane of a scenario (a scalar branch, ``math.sin``)."""
+    """External torque added to every joint at time t: ``A sin(omega t)`` for t0 <= t <= t1, else
+    0. One value per step for every lane of a scenario (a scalar branch, ``math.sin``).
+    """
     if dist[D_AMP] != 0.0 and dist[D_T0] <= t <= dist[D_T1]:
         return dist[D_AMP] * math.sin(dist[D_OMEGA] * t)
     return 0.0
@@ -304,7 +315,8 @@ _FMAX = 1.7976931348623157e308
 @njit(cache=True, forceinline=True, fastmath={"contract"})
 def velocity_bound(max_velocity):
     """The bound the divergence test compares |velocity| with: max_velocity, but never above the
-    largest double, so that an infinite velocity fails it even with max_velocity = inf."""
+    largest double, so that an infinite velocity fails it even with max_velocity = inf.
+    """
     return np.minimum(max_velocity, _FMAX)
 
 
@@ -314,7 +326,8 @@ def plant(q1, q2, q3, w1, w2, w3, c1, c2, c3, d, arm, h, torque_limit, v_bound):
     d (sampled at the step's start, held like the command), one RK4 step; then the divergence test.
 
     Returns the new state (6 values), the applied torques (3) and ``ok``: True while the new state
-    is finite and every |velocity| <= v_bound (:func:`velocity_bound`), branch-free."""
+    is finite and every |velocity| <= v_bound (:func:`velocity_bound`), branch-free.
+    """
     t1 = saturate(c1, torque_limit) + d
     t2 = saturate(c2, torque_limit) + d
     t3 = saturate(c3, torque_limit) + d
@@ -331,13 +344,15 @@ def arm_tuple(arm):
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
-def plant_step_lanes(x, tau_cmd, t, h, arm, torque_limit, dist, max_velocity, x_out, tau_applied, ok):
+def plant_step_lanes(x, tau_cmd, t, h, arm, torque_limit, dist,
+                     max_velocity, x_out, tau_applied, ok):
     """:func:`plant` over a lane of episodes of one scenario (lane l = column l).
 
-    ``x``, ``x_out``: (6, W) states; ``tau_cmd``, ``tau_applied``: (3, W); ``ok``: (W,) float, set to
-    1.0 for a lane whose new state is valid and 0.0 for one that diverged; ``t``, ``h``, ``arm``,
-    ``torque_limit``, ``dist``, ``max_velocity`` are the scenario's (shared by the lanes).
-    Returns the number of lanes that did not diverge."""
+    ``x``, ``x_out``: (6, W) states; ``tau_cmd``, ``tau_applied``: (3, W); ``ok``: (W,) float, set
+    to 1.0 for a lane whose new state is valid and 0.0 for one that diverged; ``t``, ``h``,
+    ``arm``, ``torque_limit``, ``dist``, ``max_velocity`` are the scenario's (shared by the lanes).
+    Returns the number of lanes that did not diverge.
+    """
     d = disturbance_torque(t, dist)
     a = arm_tuple(arm)
     vb = velocity_bound(max_velocity)
@@ -362,13 +377,13 @@ def plant_step_lanes(x, tau_cmd, t, h, arm, torque_limit, dist, max_velocity, x_
 
 @njit(cache=True)
 def plant_step(x, tau_cmd, t, h, arm, torque_limit, dist, max_velocity, x_out, tau_applied):
-    """THE plant step (what the plant node calls): saturate the command at +/- torque_limit, add the
-    disturbance sampled at the step's start time ``t`` (zero-order hold, like the command), integrate
-    one RK4 step -- :func:`plant_step_lanes` with a lane of one.
+    """THE plant step (what the plant node calls): saturate the command at +/- torque_limit, add
+    the disturbance sampled at the step's start time ``t`` (zero-order hold, like the command),
+    integrate one RK4 step -- :func:`plant_step_lanes` with a lane of one.
 
-    Writes the new state into ``x_out`` and the torque that acted on each joint into ``tau_applied``.
-    Returns True while the state stays finite and every |velocity| <= max_velocity, False once the
-    episode has diverged (the new state is then not to be used).
+    Writes the new state into ``x_out`` and the torque that acted on each joint into
+    ``tau_applied``. Returns True while the state stays finite and every |velocity| <=
+    max_velocity, False once the episode has diverged (the new state is then not to be used).
     """
     xl = np.empty((6, 1))
     cl = np.empty((3, 1))
@@ -390,7 +405,8 @@ def plant_step(x, tau_cmd, t, h, arm, torque_limit, dist, max_velocity, x_out, t
 @njit(cache=True)
 def forward_kinematics_into(q, arm, out):
     """x, y of the end of each link (eqs. 1-6) into the 3x2 array ``out``; the last row is the
-    end effector."""
+    end effector.
+    """
     a1 = q[0]
     a2 = a1 + q[1]
     a3 = a2 + q[2]

@@ -27,11 +27,33 @@ with a reason and never reaches the integrator (:func:`check_torques`, :func:`re
 """
 from __future__ import annotations
 
+import enum
 import math
+
+from manipulator_common.cdr import float64_array_wire, joint_state_wire
 
 from .topics import JOINT_NAMES
 
-TAKEN, STALE, IGNORED = "taken", "stale", "ignored"
+#: The protocol's messages as CDR layouts (manipulator_common.cdr): a joint state (3 positions,
+#: velocities, efforts), a stamped command (efforts only), a plain command.
+STATE_WIRE = joint_state_wire(JOINT_NAMES)
+STAMPED_COMMAND_WIRE = joint_state_wire(JOINT_NAMES, sizes=(0, 0, 3))
+PLAIN_COMMAND_WIRE = float64_array_wire(3)
+
+
+class Offer(enum.StrEnum):
+    """What the plant does with a command it is offered in lockstep."""
+
+    TAKEN = "taken"      # this step's command: step now
+    STALE = "stale"      # a stamp of another step
+    IGNORED = "ignored"  # not waiting, or a plain command while stamped commands are in use
+
+
+TAKEN, STALE, IGNORED = Offer.TAKEN, Offer.STALE, Offer.IGNORED
+
+
+class CommandError(ValueError):
+    """A torque command the plant refuses (the message says why)."""
 
 
 def step_stamp_ns(k: int, rate_hz: float) -> int:
@@ -44,27 +66,27 @@ def stamp_ns(stamp) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def check_torques(data):
-    """``(tau1, tau2, tau3)`` if ``data`` holds three finite numbers, else a string saying why not."""
+def check_torques(data) -> tuple:
+    """``(tau1, tau2, tau3)`` if ``data`` holds three finite numbers; :class:`CommandError` else."""
     n = len(data)
     if n != 3:
-        return "empty" if n == 0 else f"{n} values instead of 3"
+        raise CommandError("empty" if n == 0 else f"{n} values instead of 3")
     a, b, c = data
     if math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
         return (float(a), float(b), float(c))
-    return "non-finite value (NaN or Inf)"
+    raise CommandError("non-finite value (NaN or Inf)")
 
 
-def read_stamped(msg):
-    """``(stamp_ns, torques or reason)`` of a ``joint_torques_stamped`` message. With names, they must
-    be the arm's joints (any order; the torques are reordered to joint1..joint3)."""
+def read_stamped(msg) -> tuple:
+    """``(stamp_ns, torques)`` of a ``joint_torques_stamped`` message (:class:`CommandError` for a bad
+    one). With names, they must be the arm's joints (any order; reordered to joint1..joint3)."""
     effort = msg.effort
     names = list(msg.name)
     if names:
         if len(names) != len(effort):
-            return stamp_ns(msg.header.stamp), f"{len(names)} names but {len(effort)} efforts"
+            raise CommandError(f"{len(names)} names but {len(effort)} efforts")
         if sorted(names) != sorted(JOINT_NAMES):
-            return stamp_ns(msg.header.stamp), f"joint names {names} are not {list(JOINT_NAMES)}"
+            raise CommandError(f"joint names {names} are not {list(JOINT_NAMES)}")
         if names != list(JOINT_NAMES):
             effort = [effort[names.index(j)] for j in JOINT_NAMES]
     return stamp_ns(msg.header.stamp), check_torques(effort)

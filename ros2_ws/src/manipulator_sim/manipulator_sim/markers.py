@@ -1,28 +1,11 @@
 """RViz markers of the three-link arm and of its end-effector path.
 
-The arm moves in the x-y plane of ``frame_id`` with gravity along -y (the model's frame, see
-:mod:`manipulator_sim.dynamics`); in RViz look at that plane with y up. A
-``visualization_msgs/MarkerArray`` holds, all in namespace ``arm`` (ids fixed, so every array replaces
-the previous one):
-
-====  ================  ============  ==================================================
-id    name              type          content
-====  ================  ============  ==================================================
-0     links             LINE_STRIP    base (0, 0) -> joint 2 -> joint 3 -> end effector
-1     joints            SPHERE_LIST   the three joints (base, joint 2, joint 3)
-2     end_effector      SPHERE        the end effector
-3     path              LINE_STRIP    recent end-effector positions (oldest first)
-====  ================  ============  ==================================================
-
-Two ways to use it:
-
-* :func:`arm_markers` -- one call, no state: ``arm_markers(q, arm_params, frame_id, stamp, path_points)``
-  (for the replay tool and scripts);
-* :class:`ArmMarkerBuilder` -- keeps its messages and the path between calls (one ``Point`` made per
-  path sample, the arm's points updated in place): what the plant node uses, so that building a
-  MarkerArray costs tens of microseconds and stays off the 1 kHz step's critical path.
-
-The module imports without rclpy; the message classes are imported on first use.
+A ``visualization_msgs/MarkerArray`` in the x-y plane of ``frame_id`` (gravity along -y, the
+model's frame), namespace ``arm``, fixed ids (below). :func:`arm_markers` builds one in a call
+without state (the replay tool, scripts); :class:`ArmMarkerBuilder` keeps its messages and the
+path between calls (the plant node: tens of microseconds per array, off the 1 kHz step's critical
+path). Imports without rclpy; the message classes are imported on first use. Details:
+``docs/model.md``, section 7.
 """
 from __future__ import annotations
 
@@ -33,6 +16,11 @@ import numpy as np
 from .dynamics import ArmParams, forward_kinematics_into
 
 NAMESPACE = "arm"
+#: The markers' ids (fixed, so every array replaces the previous one):
+#: links -- LINE_STRIP, base (0, 0) -> joint 2 -> joint 3 -> end effector;
+#: joints -- SPHERE_LIST, the three joints (base, joint 2, joint 3);
+#: end_effector -- SPHERE, the end effector;
+#: path -- LINE_STRIP, recent end-effector positions (oldest first).
 ID_LINKS, ID_JOINTS, ID_END_EFFECTOR, ID_PATH = range(4)
 
 # Colours (r, g, b, a)
@@ -47,7 +35,8 @@ def _arm_vector(arm_params) -> np.ndarray:
         return arm_params.as_array()
     a = np.asarray(arm_params, dtype=np.float64).reshape(-1)
     if a.size < 6:
-        raise ValueError("arm_params must be an ArmParams or the arm vector [m1, m2, m3, l1, l2, l3, g]")
+        raise ValueError("arm_params must be an ArmParams or the arm "
+                         "vector [m1, m2, m3, l1, l2, l3, g]")
     return a
 
 
@@ -55,13 +44,16 @@ def joint_positions(q, arm_params) -> np.ndarray:
     """(4, 2) array: base, end of link 1 (joint 2), end of link 2 (joint 3), end effector."""
     out = np.zeros((4, 2))
     fk = np.empty((3, 2))
-    forward_kinematics_into(np.asarray(q, dtype=np.float64).reshape(3), _arm_vector(arm_params), fk)
+    forward_kinematics_into(np.asarray(q, dtype=np.float64).reshape(3),
+                            _arm_vector(arm_params), fk)
     out[1:] = fk
     return out
 
 
 def to_time_msg(stamp):
-    """``builtin_interfaces/Time`` from a Time message, integer nanoseconds, float seconds or None (0)."""
+    """``builtin_interfaces/Time`` from a Time message, integer nanoseconds, float seconds or None
+    (0).
+    """
     from builtin_interfaces.msg import Time
 
     if stamp is None:
@@ -110,7 +102,8 @@ class ArmMarkerBuilder:
 
         self._links = marker(ID_LINKS, Marker.LINE_STRIP, link_width, LINK_COLOR)
         self._joints = marker(ID_JOINTS, Marker.SPHERE_LIST, joint_diameter, JOINT_COLOR)
-        self._ee = marker(ID_END_EFFECTOR, Marker.SPHERE, end_effector_diameter, END_EFFECTOR_COLOR)
+        self._ee = marker(ID_END_EFFECTOR, Marker.SPHERE,
+                          end_effector_diameter, END_EFFECTOR_COLOR)
         self._path = marker(ID_PATH, Marker.LINE_STRIP, path_width, PATH_COLOR)
         self._link_points = [Point() for _ in range(4)]  # base stays at the origin
         self._links.points = self._link_points
@@ -126,7 +119,8 @@ class ArmMarkerBuilder:
         self.path.clear()
 
     def set_path(self, points) -> None:
-        """Replace the path by ``points``: an (n, 2) array / sequence of (x, y), or of ``Point``."""
+        """Replace the path by ``points``: an (n, 2) array / sequence of (x, y), or of ``Point``.
+        """
         self.path.clear()
         for p in points:
             if isinstance(p, self._Point):
@@ -152,8 +146,9 @@ class ArmMarkerBuilder:
 
     def build(self, q, stamp=None, add_to_path: bool = True):
         """The MarkerArray for joint angles ``q`` (a float64 array of 3), stamped ``stamp``
-        (``builtin_interfaces/Time``, int ns, float s or None). The returned message is reused by the
-        next call: publish it before building again."""
+        (``builtin_interfaces/Time``, int ns, float s or None). The returned message is reused by
+        the next call: publish it before building again.
+        """
         q = np.asarray(q, dtype=np.float64)
         self.update(q[:3] if q.size > 3 else q, add_to_path)
         t = to_time_msg(stamp)

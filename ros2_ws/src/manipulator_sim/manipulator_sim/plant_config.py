@@ -13,6 +13,7 @@ import numpy as np
 
 from .dynamics import DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, ArmParams
 from manipulator_common.parameters import ConfigError, Param, ParameterTable
+from .loop import LoopModel
 from .scenarios import Disturbance
 
 MODES = ("realtime", "lockstep")
@@ -23,11 +24,6 @@ def _non_empty(value: str) -> None:
         raise ValueError("must be a non-empty string")
 
 
-def _arm_file(path: str) -> None:
-    if path:
-        ArmParams.from_yaml(path)  # raises ValueError naming the file and the field
-
-
 PLANT_PARAMETERS = ParameterTable([
     Param("mode", "string", "realtime", "realtime: step at rate_hz against the wall clock; lockstep: one "
           "step per torque command, simulated time on /clock", choices=MODES),
@@ -36,7 +32,7 @@ PLANT_PARAMETERS = ParameterTable([
     Param("initial_position", "double_array", [0.0, -0.7, -1.0], "joint angles at t = 0 and after a "
           "reset without position (rad)", length=3),
     Param("arm_params_file", "string", "", "YAML file with masses, lengths, gravity ('' = the defaults: "
-          "0.1 kg each; 0.8, 0.4, 0.2 m; 9.81 m/s^2)", check=_arm_file),
+          "0.1 kg each; 0.8, 0.4, 0.2 m; 9.81 m/s^2)", check=ArmParams.check_file),
     Param("torque_limit", "double", DEFAULT_TORQUE_LIMIT, "commands are saturated at +/- this (N m)",
           read_only=False, range=(0.0, math.inf), exclusive_low=True),
     Param("disturbance", "string", "none", "external torque on every joint: none, or paper = sin(100 t) "
@@ -66,6 +62,17 @@ PLANT_PARAMETERS = ParameterTable([
           "(transient local)"),
     Param("exit_on_done", "bool", False, "exit when the episode ends (code 0) or diverges (code 1) "
           "instead of waiting for reset_arm"),
+    Param("delay_steps", "integer", 0, "lockstep: the command of state k acts from step k + "
+          "delay_steps (a realtime loop's delay, manipulator_sim.loop)", range=(0, 32)),
+    Param("miss_rate", "double", 0.0, "lockstep: probability that an answer is late and the previous "
+          "command holds", range=(0.0, 0.9)),
+    Param("stamp_jitter_ms", "double", 0.0, "lockstep: the states' stamps are late by |N(0, this)| ms",
+          range=(0.0, 100.0)),
+    Param("loop_seed", "integer", 0, "lockstep: seed of the late answers and the stamp jitter",
+          range=(0, 2**63 - 1)),
+    Param("wait_for_subscribers", "integer", 0, "lockstep: publish the first state only once "
+          "joint_states has this many subscribers (an observer that must see every state)",
+          range=(0, 100)),
     Param("rt_priority", "integer", 50, "SCHED_FIFO priority of the realtime step thread, 0 = normal "
           "scheduling (refused without the privilege: a warning, normal scheduling)", range=(0, 99)),
 ])
@@ -76,6 +83,15 @@ class _Derived:
 
     def __post_init__(self):
         self.arm_params  # noqa: B018 - load and check the arm file and the payload scale now
+        if self.mode == "realtime" and not self.loop_model.ideal:
+            raise ConfigError("delay_steps" if self.delay_steps else
+                              "miss_rate" if self.miss_rate else "stamp_jitter_ms",
+                              "the loop model is for lockstep (a realtime plant is the real loop)")
+
+    @cached_property
+    def loop_model(self) -> LoopModel:
+        """The realtime loop a lockstep plant plays (manipulator_sim.loop)."""
+        return LoopModel(self.delay_steps, self.miss_rate, self.stamp_jitter_ms, self.loop_seed)
 
     @property
     def h(self) -> float:

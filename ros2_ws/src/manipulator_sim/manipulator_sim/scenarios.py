@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .dynamics import DEFAULT_DT, DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, ArmParams
+from .loop import LoopModel
 from .trajectories import Trajectory, load_trajectory
 from manipulator_common.yaml_io import parse_yaml
 
@@ -89,6 +90,11 @@ class Scenario:
     torque_limit: float = DEFAULT_TORQUE_LIMIT
     max_velocity: float = DEFAULT_MAX_VELOCITY
     paper_table: str = ""
+    delay_steps: int = 0           # the realtime loop (manipulator_sim.loop.LoopModel)
+    miss_rate: float = 0.0
+    stamp_jitter_ms: float = 0.0
+    loop_seed: int = 0
+    safety_stop: bool = False      # exceeding max_velocity ends the episode (the first study's rule)
 
     def __post_init__(self):
         try:
@@ -108,6 +114,15 @@ class Scenario:
             self.disturbance = Disturbance.from_value(self.disturbance, f"scenario '{self.name}': disturbance")
         if not isinstance(self.trajectory, Trajectory):
             self.trajectory = load_trajectory(self.trajectory)
+        try:
+            self.loop  # noqa: B018 - validates the loop fields
+        except ValueError as exc:
+            raise ValueError(f"scenario '{self.name}': {exc}") from None
+
+    @property
+    def loop(self) -> LoopModel:
+        """The realtime loop this scenario's episodes run in (all fields 0: lockstep)."""
+        return LoopModel(self.delay_steps, self.miss_rate, self.stamp_jitter_ms, self.loop_seed)
 
     @property
     def n_steps(self) -> int:
@@ -122,14 +137,24 @@ class Scenario:
     def to_dict(self) -> dict:
         """The mapping (a scenarios file's entry) that rebuilds this scenario, fully resolved (the
         trajectory as its own mapping, not by name)."""
-        return {"initial_position": list(self.initial_position), "disturbance": self.disturbance.to_dict(),
-                "payload_scale": self.payload_scale, "trajectory": self.trajectory.to_dict(),
-                "duration": self.duration, "dt": self.dt, "torque_limit": self.torque_limit,
-                "max_velocity": self.max_velocity, "paper_table": self.paper_table}
+        d = {"initial_position": list(self.initial_position), "disturbance": self.disturbance.to_dict(),
+             "payload_scale": self.payload_scale, "trajectory": self.trajectory.to_dict(),
+             "duration": self.duration, "dt": self.dt, "torque_limit": self.torque_limit,
+             "max_velocity": self.max_velocity, "paper_table": self.paper_table}
+        if not isinstance(self.safety_stop, bool):
+            raise ValueError(f"scenario '{self.name}': 'safety_stop' must be true or false")
+        if self.safety_stop:
+            d["safety_stop"] = True
+        loop = self.loop
+        if not loop.ideal:  # (ideal: the keys are left out, so older definitions keep their digest)
+            d.update(delay_steps=loop.delay_steps, miss_rate=loop.miss_rate,
+                     stamp_jitter_ms=loop.stamp_jitter_ms, loop_seed=loop.seed)
+        return d
 
 
 _FIELDS = {"initial_position", "disturbance", "payload_scale", "trajectory", "duration", "dt",
-           "torque_limit", "max_velocity", "paper_table"}
+           "torque_limit", "max_velocity", "paper_table", "delay_steps", "miss_rate", "stamp_jitter_ms",
+           "loop_seed", "safety_stop"}
 
 
 def load_scenarios(path=None, text: str | None = None) -> dict:

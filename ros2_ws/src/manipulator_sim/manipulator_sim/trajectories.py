@@ -1,30 +1,11 @@
 """Reference trajectories in joint space, in closed form (position, velocity, acceleration).
 
-Named paths (:data:`NAMED_TRAJECTORIES`; ``default`` is :data:`DEFAULT_TRAJECTORY`):
-
-``paper``
-    The paper's test path, lost from our copy of the paper and recovered from the authors' follow-up
-    on the same arm, with the same training and test starts and the same ITSE set-up (Oleiwi, Mohamed,
-    Azar et al., "African vultures optimization-based hybrid neural network-PID controller for
-    improved robot manipulator tracking", IJOCTA 15(4), 2025, eqs. 76-78)::
-
-        theta_r1 = sin(0.2 pi t),  theta_r2 = sin(0.2 pi t - pi/4),  theta_r3 = sin(0.2 pi t - pi/2)  rad
-
-    It starts at (0, -0.7071, -1) rad, where eqs. 36-37 put the end effector at x(0) = 1.0769 m,
-    y(0) = -0.4580 m for link lengths 0.8, 0.4, 0.2 m, as the follow-up prints (and which confirms
-    those lengths). It does not start at rest: theta_r' (0) = 0.2 pi cos(phi).
-
-``smooth``
-    The first round's assumption, made while the test path was lost:
-    ``theta_r,i(t) = q0_i + A_i * s_i(t)^2``, ``s_i(t) = (1 - cos(w_i t)) / 2``, with q0 = (0, -0.7, -1)
-    rad, A = (0.8, -0.5, -0.6) rad and periods 2 pi / w = (10, 5, 10/3) s. It starts at rest with zero
-    acceleration, is C-infinity, and keeps theta2 in [-1.2, -0.7] and theta3 in [-1.6, -1.0] rad.
-
-Other paths come from YAML (see :func:`trajectory_from_dict`): ``smooth_sinusoid`` (the ``smooth`` form
-with your own q0, amplitudes and periods), ``sinusoid`` (``q0 + A sin(2 pi f t + phi)``, the ``paper``
-form) and ``quintic`` (point-to-point moves through waypoints, each a quintic with zero velocity and
-acceleration at its ends). Every trajectory evaluates on an array of times and returns
-``(q, qd, qdd)``, each ``(n, 3)``, and :meth:`Trajectory.to_dict` gives the mapping it is built from.
+Named paths (:data:`NAMED_TRAJECTORIES`; ``default`` is :data:`DEFAULT_TRAJECTORY`): ``paper``, the
+paper's test path recovered from the authors' follow-up, and ``smooth``, the first round's assumed
+path; others come from YAML (:func:`trajectory_from_dict`: ``smooth_sinusoid``, ``sinusoid``,
+``quintic``). Every trajectory evaluates on an array of times and returns ``(q, qd, qdd)``, each
+``(n, 3)``; :meth:`Trajectory.to_dict` gives the mapping it is built from. The paths, their sources
+and properties: ``docs/model.md``, section 5.
 """
 from __future__ import annotations
 
@@ -40,9 +21,11 @@ def _vec3(v, name):
     try:
         a = np.asarray(v, dtype=np.float64).reshape(-1)
     except (TypeError, ValueError):
-        raise ValueError(f"trajectory field '{name}' must be a list of 3 numbers, got {v!r}") from None
+        raise ValueError(f"trajectory field '{name}' must be a "
+                         f"list of 3 numbers, got {v!r}") from None
     if a.shape != (3,):
-        raise ValueError(f"trajectory field '{name}' must have 3 values (one per joint), got {a.size}")
+        raise ValueError(f"trajectory field '{name}' must have 3 values "
+                         f"(one per joint), got {a.size}")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"trajectory field '{name}' must be finite, got {a.tolist()}")
     return a
@@ -107,7 +90,8 @@ class SmoothSinusoid(Trajectory):
 
 @dataclass
 class Sinusoid(Trajectory):
-    """``q0 + A sin(w t + phi)`` per joint, ``w = 2 pi f`` (does not start at rest unless A = 0)."""
+    """``q0 + A sin(w t + phi)`` per joint, ``w = 2 pi f`` (does not start at rest unless A = 0).
+    """
 
     offset: np.ndarray
     amplitude: np.ndarray
@@ -127,14 +111,16 @@ class Sinusoid(Trajectory):
         w = 2.0 * math.pi * self.frequency
         arg = w * t + self.phase
         s, c = np.sin(arg), np.cos(arg)
-        return self.offset + self.amplitude * s, self.amplitude * w * c, -self.amplitude * w * w * s
+        return (self.offset + self.amplitude * s, self.amplitude * w * c,
+                -self.amplitude * w * w * s)
 
 
 @dataclass
 class Quintic(Trajectory):
     """Point-to-point moves: waypoints ``[[q1, q2, q3], ...]`` reached at ``times`` (s, increasing,
-    starting at 0), each segment a quintic with zero velocity and acceleration at both ends; the last
-    waypoint is held after the last time."""
+    starting at 0), each segment a quintic with zero velocity and acceleration at both ends; the
+    last waypoint is held after the last time.
+    """
 
     waypoints: np.ndarray
     times: np.ndarray
@@ -148,13 +134,14 @@ class Quintic(Trajectory):
         except (TypeError, ValueError):
             raise ValueError("trajectory fields 'waypoints' and 'times' must be numbers") from None
         if wp.ndim != 2 or wp.shape[1] != 3 or wp.shape[0] < 2:
-            raise ValueError(f"trajectory field 'waypoints' must be a list of >= 2 points of 3 angles, "
-                             f"got shape {wp.shape}")
+            raise ValueError("trajectory field 'waypoints' must be a list of >= 2 points of 3 "
+                             f"angles, got shape {wp.shape}")
         if tm.shape[0] != wp.shape[0]:
             raise ValueError(f"trajectory field 'times' must have one time per waypoint "
                              f"({wp.shape[0]}), got {tm.shape[0]}")
         if tm[0] != 0.0 or np.any(np.diff(tm) <= 0):
-            raise ValueError(f"trajectory field 'times' must start at 0 and increase, got {tm.tolist()}")
+            raise ValueError("trajectory field 'times' must start at 0 and "
+                             f"increase, got {tm.tolist()}")
         if not (np.all(np.isfinite(wp)) and np.all(np.isfinite(tm))):
             raise ValueError("trajectory fields 'waypoints' and 'times' must be finite")
         self.waypoints, self.times = wp, tm
@@ -174,14 +161,15 @@ class Quintic(Trajectory):
 
 
 def paper_trajectory() -> Sinusoid:
-    """The paper's test path (see the module docstring): sin(0.2 pi t + phi) with phi = (0, -pi/4,
-    -pi/2) rad."""
+    """The paper's test path (``docs/model.md``, section 5): sin(0.2 pi t + phi) with
+    phi = (0, -pi/4, -pi/2) rad.
+    """
     return Sinusoid(offset=(0.0, 0.0, 0.0), amplitude=(1.0, 1.0, 1.0), frequency=(0.1, 0.1, 0.1),
                     phase=(0.0, -math.pi / 4.0, -math.pi / 2.0), name="paper")
 
 
 def smooth_trajectory() -> SmoothSinusoid:
-    """The first round's assumed path (see the module docstring), under the name ``smooth``."""
+    """The first round's assumed path (``docs/model.md``, section 5), under the name ``smooth``."""
     return SmoothSinusoid(start=DEFAULT_START, amplitude=(0.8, -0.5, -0.6),
                           period=(10.0, 5.0, 10.0 / 3.0), name="smooth")
 
@@ -202,12 +190,14 @@ _TYPES = {"smooth_sinusoid": SmoothSinusoid, "sinusoid": Sinusoid, "quintic": Qu
 
 def trajectory_from_dict(d: dict, source: str = "trajectory") -> Trajectory:
     """Build a trajectory from a mapping with a ``type`` and that type's fields; every problem is a
-    ``ValueError`` starting with ``source``."""
+    ``ValueError`` starting with ``source``.
+    """
     if not isinstance(d, dict) or "type" not in d:
         raise ValueError(f"{source}: expected a mapping with a 'type' ({', '.join(_TYPES)})")
     kind = d["type"]
     if not isinstance(kind, str) or kind not in _TYPES:
-        raise ValueError(f"{source}: unknown trajectory type {kind!r} (known: {', '.join(_TYPES)})")
+        raise ValueError(f"{source}: unknown trajectory type {kind!r} "
+                         f"(known: {', '.join(_TYPES)})")
     cls = _TYPES[kind]
     fields = {str(k): v for k, v in d.items() if k != "type"}
     allowed = set(cls.__dataclass_fields__) - {"name"}
@@ -224,8 +214,9 @@ def trajectory_from_dict(d: dict, source: str = "trajectory") -> Trajectory:
 
 
 def load_trajectory(spec) -> Trajectory:
-    """``spec`` is a name (``default``, ``paper``, ``smooth``: :data:`NAMED_TRAJECTORIES`), a path to a
-    YAML file (one trajectory mapping, or a top-level ``trajectory:`` key), or a mapping."""
+    """``spec`` is a name (``default``, ``paper``, ``smooth``: :data:`NAMED_TRAJECTORIES`), a path
+    to a YAML file (one trajectory mapping, or a top-level ``trajectory:`` key), or a mapping.
+    """
     if isinstance(spec, Trajectory):
         return spec
     if isinstance(spec, dict):
@@ -239,8 +230,9 @@ def load_trajectory(spec) -> Trajectory:
     from manipulator_common.yaml_io import read_yaml
 
     data = read_yaml(spec, f"trajectory file '{spec}'",
-                     missing=f"trajectory '{spec}' is neither a name ({', '.join(['default', *NAMED_TRAJECTORIES])}) "
-                             f"nor an existing YAML file")
+                     missing=f"trajectory '{spec}' is neither a name "
+                             f"({', '.join(['default', *NAMED_TRAJECTORIES])}) nor an existing "
+                             "YAML file")
     if isinstance(data, dict) and "trajectory" in data:
         data = data["trajectory"]
     return trajectory_from_dict(data, source=f"trajectory file '{spec}'")

@@ -1,60 +1,11 @@
 """sin, cos and exp that vectorize: argument reduction plus polynomial, arithmetic only.
 
-Why: the llvmlite wheels are built without SVML (``llvmlite.binding.config.has_svml`` is False), so
-``math.sin``/``np.exp`` inside a numba loop stay calls to the scalar libm and stop LLVM from
-vectorizing the loop. These functions are plain arithmetic (plus ``np.floor``, an LLVM intrinsic that
-vectorizes), so a loop over a lane of episodes that calls them becomes SIMD code, and with
-``NUMBA_DISABLE_JIT=1`` the very same source runs on NumPy arrays.
-
-The coefficients are fdlibm's (Sun Microsystems, 1993; the kernels of ``k_sin.c``, ``k_cos.c``,
-``e_rem_pio2.c`` and ``e_exp.c``, also used by FreeBSD's and musl's libm); what differs from fdlibm
-is only that every branch on the argument is replaced by arithmetic that computes both sides.
-
-sin_cos(x)
-    x = n pi/2 + r with n = rint(2x/pi) and r as a double-double (y0 + y1) by Cody-Waite reduction
-    with pi/2 split into 33 + 33 + 53 bits (fdlibm's "medium" case with its second iteration always
-    taken: r is good to ~118 bits, i.e. to full precision even for the x closest to a multiple of
-    pi/2, while n * pio2_1 is exact: |n| < 2^20, |x| < 1.6e6); then fdlibm's degree-13 sine and
-    degree-14 cosine kernels on [-pi/4, pi/4] and the quadrant n mod 4 selected by multiplying
-    with 0/1 and +/-1 factors (exact).
-exp(x)
-    x = k ln2 + r (k = rint(x / ln2), ln2 in 32 + 53 bits, |r| <= ln2/2), fdlibm's rational form
-    exp(r) = 1 + 2r / (2 - c(r)) with its degree-10 Remez polynomial, times 2^k. The argument is
-    clamped to [-708, 709] so that neither the result nor any intermediate is subnormal, zero or
-    infinite (the results range from exp(-708) = 3.3e-308, still a normal double, to
-    exp(709) = 8.2e307). 2^k is built from the bits: in compiled code by an integer shift into the
-    exponent field (vectorizes), under ``NUMBA_DISABLE_JIT=1`` by ``np.ldexp`` (exact in both).
-
-Rounding to an integer is the classic ``(v + 1.5 * 2^52) - 1.5 * 2^52`` (exact for |v| < 2^51, round
-half to even). This, and the compensated sums of the reduction, need IEEE arithmetic as written: no
-reassociating ``fastmath`` in any function that inlines these (it would fold them away). The only
-fast-math flag used is ``contract`` (a multiply and an add may become one FMA, rounded once): every
-product that the reduction needs exact is exact anyway (n pio2_1, n pio2_2, k ln2hi), and the
-polynomials only get more accurate; the rounding trick then rounds v = x 2/pi unrounded, which moves
-r by less than an ulp beyond pi/4, inside the kernels' accurate range.
-
-Measured accuracy (``test/test_vecmath.py``, run with ``-s``: the lines tagged ``[vecmath]``), in
-ulp of the exact value (mpmath at 200 bits), on seeded random points, and against CPython's ``math``
-module (glibc's libm), on this machine (FMA used; without contraction, in brackets):
-
-=========  ===========================================  ==========================  ===============
-function   arguments                                    max error vs exact          vs math.*
-=========  ===========================================  ==========================  ===============
-sin / cos  [-2 pi, 2 pi] (every angle the arm reaches   0.716 / 0.724 ulp           <= 1 ulp (also
-           mod 2 pi), 4000 points                       (0.744 / 0.629)             400,001 points)
-sin / cos  [-1000, 1000] (omega t of the disturbance,   0.734 / 0.741 (0.689/0.697) <= 1 ulp
-           angles of a diverging episode)
-sin / cos  [-1.6e6, 1.6e6]                              0.693 / 0.646 (0.648/0.703) <= 1 ulp
-sin / cos  doubles nearest to n pi/2 +/- 3 ulp,         0.439 / 0.495 (the same)
-           |n| <= 999999 (the reduction's worst case)
-exp        [-708, 709] / [-40, 40] / [-1, 1]            0.812 / 0.772 / 0.738       <= 1 ulp
-                                                        (the same)
-=========  ===========================================  ==========================  ===============
-
-The target was 4 ulp. Beyond |x| = 1.6e6 there is no promise (no Payne-Hanek reduction): with FMA
-the error at 1e7 / 1e9 measured 0.68 / 1.4 ulp, without it 5.9e6 / 9e10 ulp (n pio2_1 is no longer
-exact; an absolute error of 6e-10 at 1e7). The arm's angles stay far below (an episode is stopped at
-|velocity| > 100 rad/s, 10 s long).
+The llvmlite wheels have no SVML, so ``math.sin``/``np.exp`` in a numba loop stay scalar libm calls
+and keep LLVM from vectorizing it. These are fdlibm's kernels with every branch on the argument
+replaced by arithmetic (the same source runs on NumPy arrays under ``NUMBA_DISABLE_JIT=1``): within
+1 ulp for |x| < 1.6e6 (sin, cos) and on [-708, 709] (exp, whose argument is clamped there). They
+need IEEE arithmetic as written: no fast-math flag but ``contract``. The algorithms and the
+measured accuracy: ``docs/model.md``, section 3 ("Trigonometry that vectorizes").
 """
 from __future__ import annotations
 
@@ -94,14 +45,16 @@ _P2 = -2.77777777770155933842e-03
 _P3 = 6.61375632143793436117e-05
 _P4 = -1.65339022054652515390e-06
 _P5 = 4.13813679705723846039e-08
-#: exp's argument range: outside it the argument is clamped (see the module docstring).
+#: exp's argument range: outside it the argument is clamped (no subnormal, zero or infinite
+#: result or intermediate; docs/model.md, section 3).
 EXP_MIN, EXP_MAX = -708.0, 709.0
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def sin_cos(x):
-    """(sin x, cos x), each within 1 ulp of the exact value for |x| < 1.6e6 (module docstring).
-    NaN and +/-inf give NaN. Arithmetic only: vectorizes in a lane loop and runs on NumPy arrays."""
+    """(sin x, cos x), each within 1 ulp of the exact value for |x| < 1.6e6 (docs/model.md).
+    NaN and +/-inf give NaN. Arithmetic only: vectorizes in a lane loop and runs on NumPy arrays.
+    """
     # x = n pi/2 + (y0 + y1)
     fn = (x * _INVPIO2 + _RND) - _RND
     t = x - fn * _PIO2_1                     # exact (|fn| < 2^20, _PIO2_1 has 33 bits)
@@ -161,7 +114,8 @@ def _float_as_bits(typingctx, x):
 @overload(_pow2, inline="always")
 def _pow2_compiled(m):
     """Compiled version of :func:`_pow2`: the low bits of m are k + 2^51; k + 1023 shifted into the
-    exponent field is 2^k (integer operations, vectorize)."""
+    exponent field is 2^k (integer operations, vectorize).
+    """
     if m != types.float64:
         return None
 
@@ -174,7 +128,8 @@ def _pow2_compiled(m):
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def exp(x):
     """e^x within 1 ulp for x in [-708, 709]; the argument is clamped to that range (no subnormal,
-    zero or infinite result). NaN gives NaN. Arithmetic only: vectorizes, runs on NumPy arrays."""
+    zero or infinite result). NaN gives NaN. Arithmetic only: vectorizes, runs on NumPy arrays.
+    """
     x = np.minimum(np.maximum(x, EXP_MIN), EXP_MAX)
     m = x * _INVLN2 + _RND
     k = m - _RND
@@ -189,11 +144,11 @@ def exp(x):
 
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def sin(x):
-    """sin x (see :func:`sin_cos`)."""
+    """Sine: sin x (see :func:`sin_cos`)."""
     return sin_cos(x)[0]
 
 
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def cos(x):
-    """cos x (see :func:`sin_cos`)."""
+    """Cosine: cos x (see :func:`sin_cos`)."""
     return sin_cos(x)[1]

@@ -1,9 +1,9 @@
 """Verification of manipulator_sim.dynamics against INDEPENDENT references.
 
 * A symbolic Euler-Lagrange derivation written here with sympy (positions of the three point masses
-  from eqs. 1-6, KE from eq. 9, PE with gravity along -y, L = KE - PE, eq. 13), from which D(q) and the
-  bias h(q, qd) = P + R + G are extracted. It shares no code with dynamics.py and never uses the
-  printed eqs. 15-35 (which carry typos, see shared/notes/paper-notes.md).
+  from eqs. 1-6, KE from eq. 9, PE with gravity along -y, L = KE - PE, eq. 13), from which D(q) and
+  the bias h(q, qd) = P + R + G are extracted. It shares no code with dynamics.py and never uses
+  the printed eqs. 15-35 (which carry typos, see shared/notes/paper-notes.md).
 * Structural properties (D symmetric positive definite, dD/dt - 2C skew-symmetric) built from the
   implementation's own D and h in a way that can fail (see test_skew_symmetry_of_implementation).
 * Conservation of energy, the 4th order of RK4, gravity compensation, and plant_step's conventions
@@ -74,7 +74,8 @@ def symbolic_model():
     # Christoffel-symbol Coriolis matrix of the SYMBOLIC D:
     # C_kj = sum_i 1/2 (dD_kj/dq_i + dD_ki/dq_j - dD_ij/dq_k) w_i
     C = sp.Matrix(3, 3, lambda k, j: sum(
-        sp.Rational(1, 2) * (sp.diff(D[k, j], qs[i]) + sp.diff(D[k, i], qs[j]) - sp.diff(D[i, j], qs[k]))
+        sp.Rational(1, 2) * (sp.diff(D[k, j], qs[i]) + sp.diff(D[k, i], qs[j])
+                             - sp.diff(D[i, j], qs[k]))
         * ws[i] for i in range(3)))
     energy = plain(ke) + plain(pe)
 
@@ -92,7 +93,8 @@ def symbolic_model():
 
 
 def random_params(rng) -> ArmParams:
-    return ArmParams(masses=tuple(rng.uniform(0.05, 5.0, 3)), lengths=tuple(rng.uniform(0.1, 2.0, 3)),
+    return ArmParams(masses=tuple(rng.uniform(0.05, 5.0, 3)),
+                     lengths=tuple(rng.uniform(0.1, 2.0, 3)),
                      gravity=float(rng.uniform(0.5, 20.0)))
 
 
@@ -104,7 +106,8 @@ def random_cases(seed, n=N_RANDOM):
     rng = np.random.default_rng(seed)
     for _ in range(n):
         p = random_params(rng)
-        yield p, rng.uniform(-math.pi, math.pi, 3), rng.uniform(-5.0, 5.0, 3), rng.uniform(-50, 50, 3)
+        yield (p, rng.uniform(-math.pi, math.pi, 3), rng.uniform(-5.0, 5.0, 3),
+               rng.uniform(-50, 50, 3))
 
 
 def close(actual, expected, rel=1e-10):
@@ -125,7 +128,8 @@ def test_mass_matrix_matches_symbolic_derivation():
 
 
 def test_bias_matches_symbolic_derivation():
-    """h = P + R + G of the implementation equals the Lagrangian's d/dt dL/dqd - dL/dq at qdd = 0."""
+    """The implementation's h = P + R + G equals the Lagrangian's d/dt dL/dqd - dL/dq at qdd = 0.
+    """
     sym = symbolic_model()
     for p, q, w, _ in random_cases(2):
         arm = ThreeLinkArm(p)
@@ -172,11 +176,12 @@ def test_mass_matrix_symmetric_positive_definite():
 def _implementation_coriolis(arm, q, w):
     """The Coriolis matrix C(q, w) implied by the implementation's bias.
 
-    h(q, w) - G(q) = V(w) is a quadratic form in w: V_k(w) = sum_ij Gamma_kij w_i w_j with Gamma symmetric
-    in (i, j). Its symmetric bilinear form B(u, v) = (V(u + v) - V(u) - V(v)) / 2 is exact (no step
-    size), and C(q, w)_kj = B_k(w, e_j) = sum_i Gamma_kij w_i is the Christoffel-form C, unique for a
-    given V. So C is obtained from the implementation alone, without assuming its internal split into P
-    and R."""
+    h(q, w) - G(q) = V(w) is a quadratic form in w: V_k(w) = sum_ij Gamma_kij w_i w_j with Gamma
+    symmetric in (i, j). Its symmetric bilinear form B(u, v) = (V(u + v) - V(u) - V(v)) / 2 is
+    exact (no step size), and C(q, w)_kj = B_k(w, e_j) = sum_i Gamma_kij w_i is the
+    Christoffel-form C, unique for a given V. So C is obtained from the implementation alone,
+    without assuming its internal split into P and R.
+    """
     g = arm.bias(q, np.zeros(3))
 
     def V(v):
@@ -211,11 +216,12 @@ def test_skew_symmetry_of_implementation():
     """dD/dt - 2C is skew-symmetric, with BOTH D and C taken from the implementation.
 
     dD/dt comes from finite differences of the implementation's D; C from the implementation's bias
-    (see _implementation_coriolis). The property holds iff C + C^T = dD/dt, i.e. iff the centrifugal
-    and Coriolis terms (P + R) are exactly the Christoffel symbols of the implemented D -- so this is a
-    genuine consistency check between mass_matrix and bias (a wrong coefficient in P or R, or a D that
-    does not belong to them, breaks it; see test_skew_check_detects_inconsistency). The finite
-    difference error is ~eps^2 ~ 1e-12, far below the tolerance 1e-7.
+    (see _implementation_coriolis). The property holds iff C + C^T = dD/dt, i.e. iff the
+    centrifugal and Coriolis terms (P + R) are exactly the Christoffel symbols of the implemented D
+    -- so this is a genuine consistency check between mass_matrix and bias (a wrong coefficient in
+    P or R, or a D that does not belong to them, breaks it; see
+    test_skew_check_detects_inconsistency). The finite difference error is ~eps^2 ~ 1e-12, far
+    below the tolerance 1e-7.
     """
     worst = 0.0
     for p, q, w, _ in random_cases(7):
@@ -257,9 +263,11 @@ def simulate(arm, x0, h, T, tau=(0.0, 0.0, 0.0)):
 
 
 def energy_scale(p: ArmParams) -> float:
-    """g * sum_i m_i r_i (r_i = distance of mass i from the base when stretched): half the range of
-    the potential energy. Used to normalise the drift, because E itself depends on the arbitrary zero
-    of the potential (E0 ~ -0.14 J from (0.15, -0.55, -0.85), which would inflate a drift/|E0|)."""
+    """The scale g * sum_i m_i r_i (r_i = distance of mass i from the base when stretched): half
+    the range of the potential energy. Used to normalise the drift, because E itself depends on the
+    arbitrary zero of the potential (E0 ~ -0.14 J from (0.15, -0.55, -0.85), which would inflate a
+    drift/|E0|).
+    """
     r = np.cumsum(p.lengths)
     return p.gravity * float(np.dot(p.masses, r))
 
@@ -272,8 +280,9 @@ def energy_drift(p, X):
 
 @pytest.mark.parametrize("q0", PAPER_REST_STATES)
 def test_energy_conserved_from_paper_rest_states(q0):
-    """tau = 0, no friction, 10 s at h = 1 ms. Measured (default arm): max|dE| / energy_scale =
-    1.3e-7, 6.2e-9, 8.4e-8 (max|dE| / |E0| = 6.2e-7, 1.8e-8, 2.0e-6) for the three states."""
+    """With tau = 0, no friction, 10 s at h = 1 ms. Measured (default arm): max|dE| / energy_scale
+    = 1.3e-7, 6.2e-9, 8.4e-8 (max|dE| / |E0| = 6.2e-7, 1.8e-8, 2.0e-6) for the three states.
+    """
     p = ArmParams()
     X = simulate(ThreeLinkArm(p), [*q0, 0, 0, 0], 1e-3, 10.0)
     drift, e0 = energy_drift(p, X)
@@ -285,14 +294,15 @@ def test_energy_conserved_from_paper_rest_states(q0):
 
 def test_rk4_energy_drift_is_fourth_order_high_energy():
     """From a high-energy state the drift at 1 ms is 1.6e-6 |E0| (3.7e-7 J, 1.1e-7 energy_scale);
-    halving h divides it by ~16 (measured 14.96)."""
+    halving h divides it by ~16 (measured 14.96).
+    """
     p = ArmParams()
     arm = ThreeLinkArm(p)
     d1, e0 = energy_drift(p, simulate(arm, HIGH_ENERGY_STATE, 1e-3, 10.0))
     d2, _ = energy_drift(p, simulate(arm, HIGH_ENERGY_STATE, 5e-4, 10.0))
-    print(f"\n[rk4 energy] x0={HIGH_ENERGY_STATE} T=10s: E0={e0:.6f} J; max|dE| = {d1:.3e} J at 1 ms "
-          f"(/|E0|={d1 / abs(e0):.2e}, /energy_scale={d1 / energy_scale(p):.2e}), {d2:.3e} J at 0.5 ms; "
-          f"ratio {d1 / d2:.2f}")
+    print(f"\n[rk4 energy] x0={HIGH_ENERGY_STATE} T=10s: E0={e0:.6f} J; max|dE| = {d1:.3e} J at 1 "
+          f"ms (/|E0|={d1 / abs(e0):.2e}, /energy_scale={d1 / energy_scale(p):.2e}), {d2:.3e} J "
+          f"at 0.5 ms; ratio {d1 / d2:.2f}")
     assert d1 / energy_scale(p) < 1e-6
     assert 10.0 < d1 / d2 < 22.0, (d1, d2, d1 / d2)
 
@@ -300,10 +310,12 @@ def test_rk4_energy_drift_is_fourth_order_high_energy():
 def test_rk4_state_error_is_fourth_order():
     """Global state error after 1 s against a reference at h = 1/32 ms. Measured: 2.3e-6, 1.5e-7,
     9.1e-9 at h = 2, 1, 0.5 ms (ratios 15.98, 16.00). (Over 10 s this motion is chaotic and the
-    error is no longer in the asymptotic regime at h >= 1 ms.)"""
+    error is no longer in the asymptotic regime at h >= 1 ms.)
+    """
     arm = ThreeLinkArm(ArmParams())
     ref = simulate(arm, HIGH_ENERGY_STATE, 1e-3 / 32, 1.0)[-1]
-    errs = [np.max(np.abs(simulate(arm, HIGH_ENERGY_STATE, h, 1.0)[-1] - ref)) for h in (2e-3, 1e-3, 5e-4)]
+    errs = [np.max(np.abs(simulate(arm, HIGH_ENERGY_STATE, h, 1.0)[-1] - ref))
+            for h in (2e-3, 1e-3, 5e-4)]
     print(f"\n[rk4 state] x0={HIGH_ENERGY_STATE} T=1s, max|x - x_ref| at h = 2, 1, 0.5 ms: "
           + ", ".join(f"{e:.3e}" for e in errs) + "; ratios "
           + ", ".join(f"{a / b:.2f}" for a, b in zip(errs, errs[1:])))
@@ -349,8 +361,10 @@ def test_plant_step_saturates_at_torque_limit():
 
 @pytest.mark.parametrize("t", [0.0, 1.999, 2.0, 3.3, 5.0005, 6.0, 6.001, 9.999])
 def test_plant_step_disturbance_window(t):
-    """tau = sat(cmd) + A sin(omega t) only for t0 <= t <= t1 (ends included), sampled at the step's
-    start time and held over the step (the new state equals an RK4 step with that constant torque)."""
+    """Applied torque tau = sat(cmd) + A sin(omega t) only for t0 <= t <= t1 (ends included),
+    sampled at the step's start time and held over the step (the new state equals an RK4 step with
+    that constant torque).
+    """
     A, omega, t0, t1 = 2.0, 100.0, 2.0, 6.0
     dist = [A, omega, t0, t1]
     d = A * math.sin(omega * t) if t0 <= t <= t1 else 0.0
@@ -359,7 +373,9 @@ def test_plant_step_disturbance_window(t):
     assert ok
     expected = np.array([1.0 + d, -2.0 + d, 5.0 + d])  # the disturbance acts after saturation
     np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-14)
-    np.testing.assert_allclose(x_out, ThreeLinkArm(ArmParams()).step(X_REST, expected), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(x_out,
+                               ThreeLinkArm(ArmParams()).step(X_REST, expected), rtol=0,
+                               atol=1e-15)
 
 
 def test_plant_step_no_disturbance_by_default():
@@ -440,7 +456,8 @@ def test_energy_matches_symbolic():
     sym = symbolic_model()
     for p, q, w, _ in random_cases(8, n=20):
         e = sym["E"](q[None, :], w[None, :], ptuple(p))
-        assert ThreeLinkArm(p).energy(q, w) == pytest.approx(float(np.ravel(e)[0]), rel=1e-12, abs=1e-12)
+        assert ThreeLinkArm(p).energy(q, w) == pytest.approx(float(np.ravel(e)[0]), rel=1e-12,
+                                                             abs=1e-12)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -480,7 +497,8 @@ def test_arm_params_from_yaml(tmp_path):
     f.write_text("masses: [1, 2, 3]\nlengths: [0.5, 0.5, 0.25]\ngravity: 1.62\n")
     p = ArmParams.from_yaml(f)
     assert p.masses == (1.0, 2.0, 3.0) and p.lengths == (0.5, 0.5, 0.25) and p.gravity == 1.62
-    f.write_text("arm:\n  masses: [1, 2, 3]\nother: 1\n")  # top-level 'arm:' section, rest defaults
+    # top-level 'arm:' section, rest defaults
+    f.write_text("arm:\n  masses: [1, 2, 3]\nother: 1\n")
     p = ArmParams.from_yaml(f)
     assert p.masses == (1.0, 2.0, 3.0) and p.lengths == ArmParams().lengths
 
@@ -488,7 +506,8 @@ def test_arm_params_from_yaml(tmp_path):
 def test_arm_params_builtin_yaml_matches_defaults():
     from importlib import resources
 
-    with resources.as_file(resources.files("manipulator_sim").joinpath("config/arm_default.yaml")) as f:
+    with resources.as_file(resources.files("manipulator_sim").joinpath(
+            "config/arm_default.yaml")) as f:
         assert ArmParams.from_yaml(f) == ArmParams()
 
 

@@ -20,7 +20,7 @@ LAUNCH = PKG / "manipulator_sim" / "launch" / "sim.launch.py"
 COMPOSE = ROOT / "docker" / "compose.yaml"
 
 WORKSPACE_NODES = {("manipulator_sim", "plant"), ("nn_pid_controller", "controller"),
-                   ("manipulator_sim", "foxglove_bridge")}
+                   ("manipulator_foxglove", "foxglove_bridge")}
 #: Executables of ROS packages that are not in the workspace (and not on PyPI): the parameters they take.
 EXTERNAL_NODES = {("robot_state_publisher", "robot_state_publisher"): {"robot_description", "use_sim_time"}}
 
@@ -138,7 +138,7 @@ def _declared_parameters(pkg, exe) -> set:
     if (pkg, exe) in EXTERNAL_NODES:
         return EXTERNAL_NODES[(pkg, exe)]
     if exe == "foxglove_bridge":
-        from manipulator_sim.foxglove_bridge import PARAMETERS
+        from manipulator_foxglove.parameters import PARAMETERS
 
         return set(PARAMETERS.names()) | {"use_sim_time"}
     from manipulator_common.entry import EXECUTABLES
@@ -164,10 +164,10 @@ def test_every_node_parameter_is_declared_by_its_node(launch_module):
 
 
 def test_defaults_and_lockstep(launch_module):
-    from manipulator_sim.foxglove_bridge import PARAMETERS
+    from manipulator_foxglove.parameters import PARAMETERS
 
     args, nodes = _run(launch_module)
-    bridge, enabled = nodes[("manipulator_sim", "foxglove_bridge")]
+    bridge, enabled = nodes[("manipulator_foxglove", "foxglove_bridge")]
     assert enabled and bridge == {"host": "127.0.0.1", "port": 8765}
     assert PARAMETERS["host"].default == bridge["host"] and PARAMETERS["port"].default == bridge["port"]
     assert nodes[("manipulator_sim", "plant")][0]["mode"] == "realtime"
@@ -175,7 +175,7 @@ def test_defaults_and_lockstep(launch_module):
     _, nodes = _run(launch_module, mode="lockstep", bridge="false")
     assert nodes[("nn_pid_controller", "controller")][0]["use_sim_time"] is True
     assert nodes[("robot_state_publisher", "robot_state_publisher")][0]["use_sim_time"] is True
-    assert nodes[("manipulator_sim", "foxglove_bridge")][1] is False
+    assert nodes[("manipulator_foxglove", "foxglove_bridge")][1] is False
 
 
 def test_robot_description_is_the_installed_urdf_or_generated(launch_module, tmp_path):
@@ -211,3 +211,24 @@ def test_compose_uses_the_launch_file(launch_module):
         port = given.get("bridge_port", args["bridge_port"])
         # the bridge listens on the container's interfaces; the host publishes it on loopback only
         assert any(str(p).startswith(f"127.0.0.1:{port}:") for p in svc.get("ports", [])), svc.get("ports")
+
+
+def test_the_workspace_nodes_run_in_the_workspace_env(launch_module, monkeypatch, tmp_path):
+    """In the Docker image (MANIPULATOR_NODE_ENV set) the workspace's nodes get the venv's
+    environment, apt ROS's nodes the launching one; elsewhere nobody gets an env of its own."""
+    def envs():
+        entities = launch_module["generate_launch_description"]()
+        context = {e.args[0]: e.kwargs["default_value"] for e in entities
+                   if type(e).__name__ == "DeclareLaunchArgument"}
+        (opaque,) = [e for e in entities if type(e).__name__ == "OpaqueFunction"]
+        return {n.kwargs["package"]: n.kwargs.get("env") for n in opaque.kwargs["function"](context)}
+
+    monkeypatch.delenv("MANIPULATOR_NODE_ENV", raising=False)
+    assert all(v is None for v in envs().values())
+    env_file = tmp_path / "env"
+    env_file.write_bytes(b"PATH=/ws/.venv/bin\0PYTHONPATH=/ws/x\0A=b=c\0")
+    monkeypatch.setenv("MANIPULATOR_NODE_ENV", str(env_file))
+    want = {"PATH": "/ws/.venv/bin", "PYTHONPATH": "/ws/x", "A": "b=c"}
+    got = envs()
+    assert got.pop("robot_state_publisher") is None
+    assert got and all(v == want for v in got.values()), got

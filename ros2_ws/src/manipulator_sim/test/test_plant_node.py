@@ -24,7 +24,7 @@ H.setup_environment()
 
 from manipulator_sim.dynamics import ArmParams, ThreeLinkArm, plant_step  # noqa: E402
 from manipulator_sim.markers import arm_markers, joint_positions  # noqa: E402
-from manipulator_sim.lockstep import (IGNORED, STALE, TAKEN, CommandMatcher, check_torques,  # noqa: E402
+from manipulator_sim.lockstep import (IGNORED, STALE, TAKEN, CommandError, CommandMatcher, check_torques,  # noqa: E402
                                       read_stamped, step_stamp_ns)
 from manipulator_common.parameters import ConfigError  # noqa: E402
 from manipulator_sim.plant_config import PLANT_PARAMETERS, parse_config  # noqa: E402
@@ -179,7 +179,8 @@ def test_parse_config_defaults_and_steps():
 def test_check_torques_and_stamped_commands():
     assert check_torques([1.0, 2.0, 3.0]) == (1.0, 2.0, 3.0)
     for bad in ([], [1.0, 2.0], [1.0, 2.0, 3.0, 4.0], [math.nan, 0, 0], [0, math.inf, 0], [0, 0, -math.inf]):
-        assert isinstance(check_torques(bad), str)
+        with pytest.raises(CommandError):
+            check_torques(bad)
     assert step_stamp_ns(1234, 1000.0) == 1234 * MS
     from builtin_interfaces.msg import Time
     from sensor_msgs.msg import JointState
@@ -189,9 +190,11 @@ def test_check_torques_and_stamped_commands():
     m.name, m.effort = ["joint3", "joint1", "joint2"], [3.0, 1.0, 2.0]   # any order: reordered
     assert read_stamped(m) == (3_005_000_000, (1.0, 2.0, 3.0))
     m.name = ["joint3", "joint1", "elbow"]
-    assert "joint names" in read_stamped(m)[1]
+    with pytest.raises(CommandError, match="joint names"):
+        read_stamped(m)
     m.name, m.effort = [], [1.0, math.nan, 0.0]
-    assert "non-finite" in read_stamped(m)[1]
+    with pytest.raises(CommandError, match="non-finite"):
+        read_stamped(m)
 
 
 def test_command_matcher_rules():
@@ -213,7 +216,7 @@ def test_command_matcher_rules():
 
 def test_parameter_table_is_complete_and_described():
     names = PLANT_PARAMETERS.names()
-    assert len(names) == len(set(names)) == 19
+    assert len(names) == len(set(names)) == 24
     assert all(p.description for p in PLANT_PARAMETERS)
     changeable = {p.name for p in PLANT_PARAMETERS if not p.read_only}
     assert changeable == {"torque_limit", "max_velocity"}
@@ -357,9 +360,10 @@ def test_divergence_stops_the_episode_and_reset_restarts(lockstep_plant, client)
     client.sent.clear()
     client._last_answered = None
     client.responder = lambda msg: [5.0, -5.0, 5.0]  # spins up past max_velocity in ~0.1 s
-    ok = client.spin_until(lambda: "episode diverged" in lockstep_plant.stderr(), 10.0)
+    ok = client.spin_until(lambda: "episode stopped" in lockstep_plant.stderr(), 10.0)
     client.responder = None
-    assert ok, "no divergence error logged"
+    assert ok, "no stop logged"
+    assert "exceeds the safety limit" in lockstep_plant.stderr()
     client.spin_for(0.2)
     n1 = len(client.states)
     client.spin_for(0.8)  # longer than lockstep_resend_s: a diverged plant does not resend either

@@ -14,12 +14,12 @@ import pytest
 from manipulator_sim.dynamics import ArmParams, ThreeLinkArm
 from manipulator_sim.trajectories import (
     DEFAULT_START,
+    DEFAULT_TRAJECTORY,
+    NAMED_TRAJECTORIES,
     Quintic,
     Sinusoid,
     SmoothSinusoid,
     Trajectory,
-    DEFAULT_TRAJECTORY,
-    NAMED_TRAJECTORIES,
     default_trajectory,
     load_trajectory,
     paper_trajectory,
@@ -30,12 +30,13 @@ from manipulator_sim.trajectories import (
 H = 1e-3          # the paper's step
 N = 10001         # 0..10 s inclusive at 1 ms
 
-SINUSOID = Sinusoid(offset=(0.1, -0.8, -1.1), amplitude=(0.3, 0.2, -0.25), frequency=(0.5, 0.2, 0.8),
-                    phase=(0.3, -1.0, 2.0))
-QUINTIC = Quintic(waypoints=[[0.0, -0.7, -1.0], [0.5, -1.0, -1.3], [0.2, -0.8, -0.9], [0.2, -0.8, -0.9],
-                             [-0.3, -0.6, -1.2]],
+SINUSOID = Sinusoid(offset=(0.1, -0.8, -1.1), amplitude=(0.3, 0.2, -0.25),
+                    frequency=(0.5, 0.2, 0.8), phase=(0.3, -1.0, 2.0))
+QUINTIC = Quintic(waypoints=[[0.0, -0.7, -1.0], [0.5, -1.0, -1.3], [0.2, -0.8, -0.9],
+                             [0.2, -0.8, -0.9], [-0.3, -0.6, -1.2]],
                   times=[0.0, 2.0, 5.0, 6.0, 9.0])
-ALL = {"smooth": smooth_trajectory(), "paper": paper_trajectory(), "sinusoid": SINUSOID, "quintic": QUINTIC}
+ALL = {"smooth": smooth_trajectory(), "paper": paper_trajectory(),
+       "sinusoid": SINUSOID, "quintic": QUINTIC}
 
 
 def fd_check(traj, times, exclude=()):
@@ -71,7 +72,8 @@ def test_smooth_starts_at_rest_with_zero_acceleration():
 
 def test_smooth_is_the_documented_formula():
     """theta_i(t) = q0_i + A_i ((1 - cos(2 pi t / T_i)) / 2)^2, q0 = (0, -0.7, -1),
-    A = (0.8, -0.5, -0.6), T = (10, 5, 10/3) s (docs/model.md)."""
+    A = (0.8, -0.5, -0.6), T = (10, 5, 10/3) s (docs/model.md).
+    """
     traj = smooth_trajectory()
     assert traj.name == "smooth" and isinstance(traj, SmoothSinusoid)
     t = np.linspace(0.0, 10.0, 1001)
@@ -86,7 +88,8 @@ def test_smooth_is_the_documented_formula():
 
 def test_paper_path_is_the_follow_up_formula_and_the_default():
     """theta_r1 = sin(0.2 pi t), theta_r2 = sin(0.2 pi t - pi/4), theta_r3 = sin(0.2 pi t - pi/2)
-    (Oleiwi et al. 2025, eqs. 76-78), written out here with its derivatives; it is the default."""
+    (Oleiwi et al. 2025, eqs. 76-78), written out here with its derivatives; it is the default.
+    """
     assert DEFAULT_TRAJECTORY == "paper" and default_trajectory().name == "paper"
     traj = paper_trajectory()
     t = np.linspace(0.0, 10.0, 1001)
@@ -99,8 +102,9 @@ def test_paper_path_is_the_follow_up_formula_and_the_default():
 
 
 def test_paper_path_starts_where_the_follow_up_puts_the_end_effector():
-    """x(0) = 1.0769 m, y(0) = -0.4580 m (eqs. 36-37 of the paper, printed by the follow-up) for the
-    link lengths 0.8, 0.4, 0.2 m, through ThreeLinkArm.forward_kinematics."""
+    """x(0) = 1.0769 m, y(0) = -0.4580 m (eqs. 36-37 of the paper, printed by the follow-up) for
+    the link lengths 0.8, 0.4, 0.2 m, through ThreeLinkArm.forward_kinematics.
+    """
     q0, _, _ = paper_trajectory().at(0.0)
     np.testing.assert_allclose(q0, [0.0, -math.sqrt(0.5), -1.0], atol=1e-15)
     ee = ThreeLinkArm(ArmParams(lengths=(0.8, 0.4, 0.2))).forward_kinematics(q0)[-1]
@@ -115,17 +119,21 @@ def test_smooth_stays_away_from_singular_configurations():
     q, _, _ = smooth_trajectory().sample(N, H)
     for j in (1, 2):
         th = q[:, j]
-        dist = np.abs(np.mod(th + math.pi / 2, math.pi) - math.pi / 2)  # distance to the nearest k pi
+        # distance to the nearest k pi
+        dist = np.abs(np.mod(th + math.pi / 2, math.pi) - math.pi / 2)
         assert dist.min() > 0.5, (j, dist.min())
     # the documented ranges
     assert -1.2 - 1e-12 <= q[:, 1].min() and q[:, 1].max() <= -0.7 + 1e-12
     assert -1.6 - 1e-12 <= q[:, 2].min() and q[:, 2].max() <= -1.0 + 1e-12
 
 
-@pytest.mark.parametrize("name, bound", [("smooth", 0.02), ("paper", 0.01), ("sinusoid", 0.05), ("quintic", 0.05)])
+@pytest.mark.parametrize("name, bound",
+                         [("smooth", 0.02), ("paper", 0.01),
+                          ("sinusoid", 0.05), ("quintic", 0.05)])
 def test_acceleration_is_continuous(name, bound):
     """No jumps in qdd between consecutive 1 ms samples (a step in qdd would be a torque step).
-    Default: |jerk| <= 2|A| w^3 * 5/4 ~ 10 rad/s^3, so <= 0.01 rad/s^2 per ms."""
+    Default: |jerk| <= 2|A| w^3 * 5/4 ~ 10 rad/s^3, so <= 0.01 rad/s^2 per ms.
+    """
     _, _, qdd = ALL[name].sample(N + 1000, H)  # also past the last quintic waypoint
     jump = np.max(np.abs(np.diff(qdd, axis=0)))
     assert jump < bound, jump
@@ -142,11 +150,13 @@ def test_sample_is_evaluate_on_the_grid():
 def test_default_is_feasible_within_torque_limits():
     """Inverse dynamics tau = D qdd + h along the default path, nominal arm and link-3 mass x1.1:
     well inside +/- 200 N m (measured max |tau| = 2.93, 0.81, 0.16 N m per joint with the default
-    arm; 3.04, 0.86, 0.17 N m with m3 x1.1)."""
+    arm; 3.04, 0.86, 0.17 N m with m3 x1.1).
+    """
     q, qd, qdd = default_trajectory().sample(N, H)
     for p in (ArmParams(), ArmParams().with_payload_scale(1.1)):
         arm = ThreeLinkArm(p)
-        tau = np.array([arm.mass_matrix(q[k]) @ qdd[k] + arm.bias(q[k], qd[k]) for k in range(0, N, 10)])
+        tau = np.array([arm.mass_matrix(q[k]) @ qdd[k] + arm.bias(q[k], qd[k])
+                        for k in range(0, N, 10)])
         assert np.max(np.abs(tau)) < 20.0
 
 
@@ -156,8 +166,11 @@ def test_sinusoid_closed_form():
     for i in range(3):
         w = 2 * math.pi * SINUSOID.frequency[i]
         arg = w * t + SINUSOID.phase[i]
-        np.testing.assert_allclose(q[:, i], SINUSOID.offset[i] + SINUSOID.amplitude[i] * np.sin(arg), atol=1e-15)
-    assert Sinusoid(offset=(0, 0, 0), amplitude=(1, 1, 1), frequency=(1, 1, 1)).phase.tolist() == [0, 0, 0]
+        np.testing.assert_allclose(q[:, i],
+                                   SINUSOID.offset[i] + SINUSOID.amplitude[i] * np.sin(arg),
+                                   atol=1e-15)
+    assert Sinusoid(offset=(0, 0, 0),
+                    amplitude=(1, 1, 1), frequency=(1, 1, 1)).phase.tolist() == [0, 0, 0]
 
 
 def test_quintic_passes_waypoints_at_rest():
@@ -174,7 +187,8 @@ def test_quintic_passes_waypoints_at_rest():
     np.testing.assert_allclose(qd[0], 0.0, atol=1e-15)
     # midway through a segment: the quintic is symmetric, so it is halfway between the waypoints
     q, _, _ = QUINTIC.evaluate([1.0])
-    np.testing.assert_allclose(q[0], 0.5 * (QUINTIC.waypoints[0] + QUINTIC.waypoints[1]), atol=1e-15)
+    np.testing.assert_allclose(q[0],
+                               0.5 * (QUINTIC.waypoints[0] + QUINTIC.waypoints[1]), atol=1e-15)
 
 
 def test_quintic_is_monotone_between_waypoints():
@@ -198,8 +212,8 @@ def test_load_default_spellings_and_names():
     with pytest.raises(ValueError, match="neither a name"):
         load_trajectory("papr")
     assert load_trajectory(SINUSOID) is SINUSOID
-    assert isinstance(load_trajectory({"type": "sinusoid", "offset": [0, 0, 0], "amplitude": [1, 1, 1],
-                                       "frequency": [1, 1, 1]}), Sinusoid)
+    assert isinstance(load_trajectory({"type": "sinusoid", "offset": [0, 0, 0],
+                                       "amplitude": [1, 1, 1], "frequency": [1, 1, 1]}), Sinusoid)
 
 
 def test_load_yaml_files(tmp_path):
@@ -213,32 +227,41 @@ def test_load_yaml_files(tmp_path):
                  "period: [4, 5, 6]\nname: mine\n")
     traj = load_trajectory(f)
     assert isinstance(traj, SmoothSinusoid) and traj.name == "mine"
-    np.testing.assert_allclose(traj.at(2.0)[0], [0.1, -0.7 + 0.2 * ((1 - math.cos(2 * math.pi * 2 / 5)) / 2) ** 2,
-                                                 -1.0 + 0.3 * ((1 - math.cos(2 * math.pi * 2 / 6)) / 2) ** 2],
+    np.testing.assert_allclose(traj.at(2.0)[0],
+                               [0.1, -0.7 + 0.2 * ((1 - math.cos(2 * math.pi * 2 / 5)) / 2) ** 2,
+                                -1.0 + 0.3 * ((1 - math.cos(2 * math.pi * 2 / 6)) / 2) ** 2],
                                atol=1e-15)
     assert isinstance(traj, Trajectory)
 
 
 @pytest.mark.parametrize("spec, needles", [
-    ({"type": "spline"}, ["unknown trajectory type", "spline", "smooth_sinusoid", "sinusoid", "quintic"]),
+    ({"type": "spline"},
+     ["unknown trajectory type", "spline", "smooth_sinusoid", "sinusoid", "quintic"]),
     ({"offset": [0, 0, 0]}, ["'type'"]),
     ({"type": "sinusoid", "offset": [0, 0], "amplitude": [1, 1, 1], "frequency": [1, 1, 1]},
      ["offset", "3 values"]),
-    ({"type": "smooth_sinusoid", "start": [0, 0, 0], "amplitude": [1, 1, 1, 1], "period": [1, 1, 1]},
+    ({"type": "smooth_sinusoid", "start": [0, 0, 0],
+      "amplitude": [1, 1, 1, 1], "period": [1, 1, 1]},
      ["amplitude", "3 values"]),
     ({"type": "smooth_sinusoid", "start": [0, 0, 0], "amplitude": [1, 1, 1], "period": [1, 0, 1]},
      ["period", "> 0"]),
     ({"type": "smooth_sinusoid", "start": [0, 0, 0], "amplitude": [1, 1, 1]}, ["period"]),
-    ({"type": "smooth_sinusoid", "start": "abc", "amplitude": [1, 1, 1], "period": [1, 1, 1]}, ["start"]),
-    ({"type": "sinusoid", "offset": [0, 0, 0], "amplitude": [1, 1, float("nan")], "frequency": [1, 1, 1]},
+    ({"type": "smooth_sinusoid", "start": "abc",
+      "amplitude": [1, 1, 1], "period": [1, 1, 1]}, ["start"]),
+    ({"type": "sinusoid", "offset": [0, 0, 0],
+      "amplitude": [1, 1, float("nan")], "frequency": [1, 1, 1]},
      ["amplitude", "finite"]),
-    ({"type": "sinusoid", "offset": [0, 0, 0], "amplitude": [1, 1, 1], "frequency": [1, 1, 1], "speed": 2},
+    ({"type": "sinusoid", "offset": [0, 0, 0], "amplitude": [1, 1, 1],
+      "frequency": [1, 1, 1], "speed": 2},
      ["unknown field", "speed"]),
-    ({"type": "quintic", "waypoints": [[0, 0, 0], [1, 1, 1]], "times": [0, 0]}, ["times", "increase"]),
+    ({"type": "quintic",
+      "waypoints": [[0, 0, 0], [1, 1, 1]], "times": [0, 0]}, ["times", "increase"]),
     ({"type": "quintic", "waypoints": [[0, 0, 0], [1, 1, 1], [2, 2, 2]], "times": [0, 2, 1]},
      ["times", "increase"]),
-    ({"type": "quintic", "waypoints": [[0, 0, 0], [1, 1, 1]], "times": [1, 2]}, ["times", "start at 0"]),
-    ({"type": "quintic", "waypoints": [[0, 0, 0], [1, 1, 1]], "times": [0, 1, 2]}, ["times", "one time per"]),
+    ({"type": "quintic",
+      "waypoints": [[0, 0, 0], [1, 1, 1]], "times": [1, 2]}, ["times", "start at 0"]),
+    ({"type": "quintic", "waypoints": [[0, 0, 0], [1, 1, 1]], "times": [0, 1, 2]},
+     ["times", "one time per"]),
     ({"type": "quintic", "waypoints": [[0, 0], [1, 1]], "times": [0, 1]}, ["waypoints"]),
     ({"type": "quintic", "waypoints": [[0, 0, 0]], "times": [0]}, ["waypoints", ">= 2"]),
 ])

@@ -1,6 +1,7 @@
-"""The URDF of the arm: its kinematics (parsed with xml.etree, joint transforms composed here) against
-``ThreeLinkArm.forward_kinematics``, its masses against the arm parameters, the committed file against
-the generator, the generator's command line, the /robot_description message and QoS."""
+"""The URDF of the arm: its kinematics (parsed with xml.etree, joint transforms composed here)
+against ``ThreeLinkArm.forward_kinematics``, its masses against the arm parameters, the committed
+file against the generator, the generator's command line, the /robot_description message and QoS.
+"""
 from __future__ import annotations
 
 import math
@@ -14,15 +15,15 @@ import pytest
 import yaml
 
 from manipulator_sim import topics
-from manipulator_sim.dynamics import ArmParams, ThreeLinkArm
 from manipulator_sim import urdf as urdf_mod
+from manipulator_sim.dynamics import ArmParams, ThreeLinkArm
 
 PKG = Path(__file__).resolve().parents[1]
 COMMITTED = PKG / "manipulator_sim" / "urdf" / "three_link_arm.urdf"
 ARM_YAML = PKG / "manipulator_sim" / "config" / "arm_default.yaml"
 
 
-# -- an independent URDF reader: homogeneous transforms from the XML ---------------------------------
+# -- an independent URDF reader: homogeneous transforms from the XML ------------------------------
 
 def _floats(text, n=3):
     vals = [float(v) for v in (text or " ".join(["0"] * n)).split()]
@@ -31,7 +32,8 @@ def _floats(text, n=3):
 
 
 def _rpy_matrix(r, p, y):
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p),
+                              math.cos(y), math.sin(y))
     rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
     ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
     rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
@@ -104,7 +106,7 @@ def committed():
     return Urdf(COMMITTED.read_text())
 
 
-# -- kinematics ----------------------------------------------------------------------------------------
+# -- kinematics -----------------------------------------------------------------------------------
 
 def test_joints_are_the_models_revolute_z_joints(committed):
     assert _moving_joints(committed) == list(topics.JOINT_NAMES)
@@ -128,8 +130,10 @@ def test_kinematics_equal_forward_kinematics_at_random_angles(arm):
         qv = rng.uniform(-math.pi, math.pi, 3)
         q = dict(zip(topics.JOINT_NAMES, qv))
         fk = model.forward_kinematics(qv)            # ends of links 1, 2, 3
-        # joint 2 and joint 3 frames sit at the ends of links 1 and 2, the tool frame at the end effector
-        got = [committed_pos(u, "link2", q), committed_pos(u, "link3", q), committed_pos(u, "end_effector", q)]
+        # joint 2 and joint 3 frames sit at the ends of links 1 and 2, the tool
+        # frame at the end effector
+        got = [committed_pos(u, "link2", q), committed_pos(u, "link3", q),
+               committed_pos(u, "end_effector", q)]
         np.testing.assert_allclose(np.array(got)[:, :2], fk, atol=1e-12)
         np.testing.assert_allclose(np.array(got)[:, 2], 0.0, atol=1e-12)     # planar: z = 0
         # each point mass (inertial origin) at its link's end
@@ -166,18 +170,20 @@ def test_masses_and_potential_energy_match_the_model(committed):
         assert all(float(ine.get(k)) == 0 for k in ("ixy", "ixz", "iyz"))
 
 
-# -- the committed file and the generator --------------------------------------------------------------
+# -- the committed file and the generator ---------------------------------------------------------
 
 def test_committed_urdf_is_the_generators_output_for_the_default_arm():
     assert COMMITTED.read_text() == urdf_mod.urdf_xml(), \
-        "regenerate: python -m manipulator_sim.urdf -o ros2_ws/src/manipulator_sim/manipulator_sim/urdf/three_link_arm.urdf"
+        ("regenerate: python -m manipulator_sim.urdf -o "
+         "ros2_ws/src/manipulator_sim/manipulator_sim/urdf/three_link_arm.urdf")
 
 
 def test_generator_command_line_for_another_parameter_file(tmp_path):
     params = tmp_path / "arm.yaml"
     params.write_text("masses: [0.5, 0.4, 0.3]\nlengths: [1.0, 0.5, 0.25]\ngravity: 9.81\n")
     out = tmp_path / "arm.urdf"
-    r = subprocess.run([sys.executable, "-m", "manipulator_sim.urdf", "--arm-params", str(params), "-o", str(out)],
+    r = subprocess.run([sys.executable, "-m", "manipulator_sim.urdf", "--arm-params",
+                        str(params), "-o", str(out)],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     u = Urdf(out.read_text())
@@ -207,13 +213,14 @@ def test_generator_refuses_bad_limits():
 def test_urdf_is_installed_to_share():
     from ament_index_python.packages import get_package_share_directory
 
-    installed = Path(get_package_share_directory("manipulator_sim")) / "urdf" / "three_link_arm.urdf"
+    installed = (Path(get_package_share_directory("manipulator_sim")) / "urdf"
+                 / "three_link_arm.urdf")
     assert installed.is_file(), "run 'make setup' (colcon build) after adding the URDF"
     assert installed.read_text() == COMMITTED.read_text()
     assert urdf_mod.default_urdf_path().read_text() == COMMITTED.read_text()
 
 
-# -- /robot_description ------------------------------------------------------------------------------
+# -- /robot_description ---------------------------------------------------------------------------
 
 def test_robot_description_message_and_qos():
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy

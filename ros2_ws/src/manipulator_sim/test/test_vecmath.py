@@ -1,9 +1,10 @@
 """manipulator_sim.vecmath against independent references: mpmath at 200 bits (the exact value,
-rounded once) and CPython's math module (glibc's libm); the NumPy path against the compiled one; and
-the property the module exists for: a lane loop that calls it compiles to SIMD code without calls.
+rounded once) and CPython's math module (glibc's libm); the NumPy path against the
+compiled one; and the property the module exists for: a lane loop that calls it compiles
+to SIMD code without calls.
 
-Errors are in ulp of the exact value (math.ulp of the correctly rounded result). The measured maxima
-are printed with ``-s`` (lines tagged [vecmath]) and quoted in the module docstring.
+Errors are in ulp of the exact value (math.ulp of the correctly rounded result). The measured
+maxima are printed with ``-s`` (lines tagged [vecmath]) and quoted in ``docs/model.md``.
 """
 from __future__ import annotations
 
@@ -50,7 +51,7 @@ def compiled_exp(x):
 
 
 def ulp_error(got, x, fn):
-    """max over the points of |got - exact| / ulp(exact), exact from mpmath at 200 bits."""
+    """The max over the points of |got - exact| / ulp(exact), exact from mpmath at 200 bits."""
     worst = 0.0
     with mpmath.workprec(200):
         for g, xi in zip(got, x):
@@ -62,7 +63,7 @@ def ulp_error(got, x, fn):
 
 
 def ulp_diff(a, b):
-    """max |a - b| in ulp of b (against math.*)."""
+    """The max |a - b| in ulp of b (against math.*)."""
     a, b = np.asarray(a), np.asarray(b)
     return float(np.max(np.abs(a - b) / np.spacing(np.abs(b))))
 
@@ -81,16 +82,18 @@ def test_sin_cos_within_1_ulp_of_exact(name, lo, hi, n):
     es, ec = ulp_error(s, x, mpmath.sin), ulp_error(c, x, mpmath.cos)
     ms = ulp_diff(s, [math.sin(v) for v in x])
     mc = ulp_diff(c, [math.cos(v) for v in x])
-    print(f"\n[vecmath] sin/cos on {name} [{lo:g}, {hi:g}], {n} points: max error {es:.3f} / {ec:.3f} ulp "
-          f"(exact), {ms:.0f} / {mc:.0f} ulp against math.sin / math.cos")
+    print(f"\n[vecmath] sin/cos on {name} [{lo:g}, {hi:g}], {n} points: max error {es:.3f} / "
+          f"{ec:.3f} ulp (exact), {ms:.0f} / {mc:.0f} ulp against math.sin / math.cos")
     assert es < 1.0 and ec < 1.0       # target 4 ulp; measured ~0.75
     assert ms <= 1.0 and mc <= 1.0
 
 
 def test_sin_cos_dense_over_the_arms_range_against_math():
     """Every angle the arm reaches (mod 2 pi), densely: 400,001 points on [-2 pi, 2 pi] plus the
-    exact multiples of pi/4 up to 100 pi."""
-    x = np.concatenate([np.linspace(-2 * math.pi, 2 * math.pi, 400_001), np.arange(-400, 401) * math.pi / 4])
+    exact multiples of pi/4 up to 100 pi.
+    """
+    x = np.concatenate([np.linspace(-2 * math.pi, 2 * math.pi, 400_001),
+                        np.arange(-400, 401) * math.pi / 4])
     s, c = compiled_sin_cos(x)
     ms = ulp_diff(s[s != 0], np.array([math.sin(v) for v in x])[s != 0])
     mc = ulp_diff(c[c != 0], np.array([math.cos(v) for v in x])[c != 0])
@@ -101,7 +104,8 @@ def test_sin_cos_dense_over_the_arms_range_against_math():
 
 def test_sin_cos_near_multiples_of_half_pi():
     """The hard cases of the argument reduction: the doubles nearest to n pi/2 (and a few ulp
-    around them), where x - n pi/2 cancels almost every bit; |n| up to 1e6."""
+    around them), where x - n pi/2 cancels almost every bit; |n| up to 1e6.
+    """
     with mpmath.workprec(200):
         ns = [1, 2, 3, 4, 5, 7, 10, 31, 100, 355, 1000, 12345, 102943, 999999]
         base = [float(mpmath.mpf(n) * mpmath.pi / 2) for n in ns]
@@ -109,7 +113,8 @@ def test_sin_cos_near_multiples_of_half_pi():
     x = np.concatenate([x, -x])
     s, c = compiled_sin_cos(x)
     es, ec = ulp_error(s, x, mpmath.sin), ulp_error(c, x, mpmath.cos)
-    print(f"\n[vecmath] sin/cos near multiples of pi/2 (|n| <= 999999): max error {es:.3f} / {ec:.3f} ulp")
+    print("\n[vecmath] sin/cos near multiples of pi/2 (|n| <= 999999): max "
+          f"error {es:.3f} / {ec:.3f} ulp")
     assert es < 1.0 and ec < 1.0
 
 
@@ -119,7 +124,8 @@ def test_sin_cos_beyond_the_documented_range_is_recorded():
         x = np.random.default_rng(5).uniform(-mag, mag, 300)
         s, _ = compiled_sin_cos(x)
         err = ulp_error(s, x, mpmath.sin)
-        print(f"\n[vecmath] sin on [-{mag:g}, {mag:g}]: max error {err:.3g} ulp (outside the documented range)")
+        print(f"\n[vecmath] sin on [-{mag:g}, {mag:g}]: max error {err:.3g} ulp "
+              "(outside the documented range)")
         assert np.all(np.abs(s) <= 1.0 + 1e-15)
 
 
@@ -136,13 +142,15 @@ def test_exp_within_1_ulp_of_exact(lo, hi):
     got = compiled_exp(x)
     err = ulp_error(got, x, mpmath.exp)
     dm = ulp_diff(got, [math.exp(v) for v in x])
-    print(f"\n[vecmath] exp on [{lo:g}, {hi:g}]: max error {err:.3f} ulp (exact), {dm:.0f} ulp against math.exp")
+    print(f"\n[vecmath] exp on [{lo:g}, {hi:g}]: max error {err:.3f} ulp (exact), "
+          f"{dm:.0f} ulp against math.exp")
     assert err < 1.0 and dm <= 1.0
 
 
 def test_exp_clamps_instead_of_overflowing():
-    got = compiled_exp(np.array([-1e300, -1000.0, -708.0, 709.0, 1000.0, np.inf, -np.inf, np.nan, 0.0]))
-    assert got[0] == got[1] == got[2] == got[6] > 2.2250738585072014e-308     # normal, not subnormal
+    got = compiled_exp(np.array([-1e300, -1000.0, -708.0, 709.0, 1000.0,
+                                 np.inf, -np.inf, np.nan, 0.0]))
+    assert got[0] == got[1] == got[2] == got[6] > 2.2250738585072014e-308  # normal, not subnormal
     assert got[3] == got[4] == got[5] < np.inf
     assert got[2] == pytest.approx(math.exp(-708.0), rel=2.3e-16)
     assert np.isnan(got[7]) and got[8] == 1.0
@@ -150,8 +158,10 @@ def test_exp_clamps_instead_of_overflowing():
 
 def test_numpy_path_equals_the_compiled_code():
     """The same source on NumPy arrays (the njit functions' Python bodies; what NUMBA_DISABLE_JIT=1
-    runs for the benchmark's reference) agrees with the compiled code to the last bit or one ulp: the
-    compiled code may fuse a multiply and an add (``fastmath={"contract"}``, an FMA rounds once)."""
+    runs for the benchmark's reference) agrees with the compiled code to the last bit or
+    one ulp: the compiled code may fuse a multiply and an add
+    (``fastmath={"contract"}``, an FMA rounds once).
+    """
     rng = np.random.default_rng(9)
     x = rng.uniform(-2e3, 2e3, 20000)
     s, c = compiled_sin_cos(x)
@@ -165,12 +175,12 @@ def test_numpy_path_equals_the_compiled_code():
 
 
 def test_runs_with_jit_disabled():
-    code = ("import numpy as np, math; from manipulator_sim import vecmath as v\n"
-            "x = np.linspace(-7, 7, 101); s, c = v.sin_cos(x)\n"
-            "assert np.max(np.abs(s - np.sin(x))) < 3e-16 and np.max(np.abs(c - np.cos(x))) < 3e-16\n"
-            "assert abs(v.exp(1.5) - math.exp(1.5)) < 5e-16 * math.exp(1.5)\n")
-    subprocess.run([sys.executable, "-c", code], check=True, env=dict(os.environ, NUMBA_DISABLE_JIT="1"),
-                   timeout=120)
+    code = ("import numpy as np, math; from manipulator_sim import vecmath as v\nx = "
+            "np.linspace(-7, 7, 101); s, c = v.sin_cos(x)\nassert np.max(np.abs(s - np.sin(x))) < "
+            "3e-16 and np.max(np.abs(c - np.cos(x))) < 3e-16\nassert abs(v.exp(1.5) - "
+            "math.exp(1.5)) < 5e-16 * math.exp(1.5)\n")
+    subprocess.run([sys.executable, "-c", code], check=True,
+                   env=dict(os.environ, NUMBA_DISABLE_JIT="1"), timeout=120)
 
 
 @njit(cache=False, error_model="numpy")
@@ -190,4 +200,5 @@ def test_a_lane_loop_over_them_vectorizes():
     scalar = len(re.findall(r"\bv?(?:mul|add|sub|f[n]?m(?:add|sub)\w*)sd\b", asm))
     assert packed >= 40 and packed >= scalar / 2, f"{packed} packed vs {scalar} scalar operations"
     for fn in ("sin", "cos", "exp"):
-        assert not re.search(rf"\b(call\w*|movabsq)\s+\$?{fn}\b", asm), f"a call to libm {fn} is left"
+        assert not re.search(rf"\b(call\w*|movabsq)\s+\$?{fn}\b", asm), (f"a call to libm {fn} is "
+                                                                         "left")

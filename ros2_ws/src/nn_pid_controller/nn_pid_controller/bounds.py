@@ -4,12 +4,8 @@ Each per-joint parameter has a :class:`Bound`: its ends, whether each end is *st
 or stability requirement) or *arbitrary* (a scale this project chose), and the scale searched
 (``linear``, or ``log`` for a gain that spans decades). The tables below are the one place where
 the bounds are defined (each :class:`~nn_pid_controller.controllers.ControllerSpec` carries its
-own); why each end is where it is: ``docs/controllers.md`` ("Search bounds"). A bounds file
-(:func:`load_bounds`) overrides single parameters::
-
-    controller: nn_pipd          # optional; must match the tuned controller when given
-    kd: [0.0, 2.0]               # one parameter, all joints
-    joint2.kp1: [0.0, 5.0]       # one joint
+own); :func:`load_bounds` reads a file that overrides single ranges. Why each end is where it is,
+and the bounds file: ``docs/controllers.md``, section 6 ("Search bounds").
 """
 from __future__ import annotations
 
@@ -20,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from manipulator_sim.topics import JOINT_NAMES
 from manipulator_common.yaml_io import read_yaml
+from manipulator_sim.topics import JOINT_NAMES
 
 from . import networks
 
@@ -48,7 +44,8 @@ class Bound:
         if not (math.isfinite(self.lo) and math.isfinite(self.hi)) or self.lo > self.hi:
             raise ValueError(f"a bound needs finite lo <= hi, got [{self.lo}, {self.hi}]")
         if self.lo_kind not in KINDS or self.hi_kind not in KINDS:
-            raise ValueError(f"bound kinds must be {KINDS}, got {self.lo_kind!r}, {self.hi_kind!r}")
+            raise ValueError(f"bound kinds must be {KINDS}, got "
+                             f"{self.lo_kind!r}, {self.hi_kind!r}")
         if self.scale not in SCALES:
             raise ValueError(f"bound scale must be one of {SCALES}, got {self.scale!r}")
         if self.scale == "log" and self.lo <= 0:
@@ -68,11 +65,12 @@ S, A = STRUCTURAL, ARBITRARY
 # The bounds. The reasons are in docs/controllers.md ("Search bounds"); in short: on the feedback-
 # linearized loop e'' = -V every path from the error to V must have a non-negative gain (negative
 # feedback), and the activations are odd, so fixing the sign of a hidden node's weights removes
-# duplicate optima: a lower bound of 0 on such a weight is structural. Recurrent weights whose range
-# keeps a loop stable are structural where the stability argument needs exactly that end. Every
-# other end is a scale we chose (arbitrary).
+# duplicate optima: a lower bound of 0 on such a weight is structural. Recurrent weights whose
+# range keeps a loop stable are structural where the stability argument needs exactly that end.
+# Every other end is a scale we chose (arbitrary).
 # ----------------------------------------------------------------------------------------------
-#: The sampled loop's limits (h = 1 ms): no d stabilizes p h^2 >= 0.686; d h >= 2 is unstable for every p.
+#: The sampled loop's limits (h = 1 ms): no d stabilizes p h^2 >= 0.686; d h >= 2 is unstable
+#: for every p.
 P_STABLE_MAX = 6.9e5
 D_STABLE_MAX = 2000.0
 
@@ -86,11 +84,12 @@ PID_BOUNDS = {
 NN_PIPD_BOUNDS = {
     "kp1": _b(0.0, 200.0, S, A), "ki": _b(0.0, 200.0, S, A), "kp2": _b(0.0, 200.0, S, A),
     "kd": _b(0.0, 10.0, S, A),
-    **{n: _b(0.0, 1.0, S, S) for n in networks.PIPD_V_FF},          # 1: normalization (the K in front)
+    **{n: _b(0.0, 1.0, S, S) for n in networks.PIPD_V_FF},  # 1: normalization (the K in front)
     **{n: _b(0.0, 0.5, A, A) for n in networks.PIPD_V_SELF},
     **{n: _b(-0.06, 0.06, A, A) for n in networks.PIPD_V_FROM2},
     **{n: _b(0.0, 10.0, S, A) for n in networks.PIPD_VV_FF},
-    **{n: _b(0.0, 0.99, S, S) for n in networks.PIPD_VV_SELF},      # s < 1: the output loop's Jury limit
+    # s < 1: the output loop's Jury limit
+    **{n: _b(0.0, 0.99, S, S) for n in networks.PIPD_VV_SELF},
     **{n: _b(-0.05, 0.0, S, S) for n in networks.PIPD_VV_T},        # beta = sum w vv_j4 in [-2, 0]
     **{n: _b(0.0, 10.0, S, A) for n in ("w1", "w2", "w3", "w4")},
 }
@@ -104,8 +103,10 @@ NN_PID_BOUNDS = {
 }
 
 ELNN_PID_BOUNDS = {
-    "kp": _b(1e-2, 1e5, S, A, "log"), "ki": _b(1e-2, 1e7, S, A, "log"), "kd": _b(1e-4, 1e3, S, A, "log"),
-    **{n: _b(0.0, 1.0, S, S) for n in networks.names("v", 3, 3)},   # normalization of the K's columns
+    "kp": _b(1e-2, 1e5, S, A, "log"), "ki": _b(1e-2, 1e7, S, A, "log"),
+    "kd": _b(1e-4, 1e3, S, A, "log"),
+    # normalization of the K's columns
+    **{n: _b(0.0, 1.0, S, S) for n in networks.names("v", 3, 3)},
     **{n: _b(-0.06, 0.06, A, A) for n in networks.names("vc", 3, 3)},
     **{n: _b(-0.8, 0.8, S, S) for n in ("p1", "p2", "p3")},        # Gershgorin: 0.8 + 3 * 0.06 < 1
     **{n: _b(0.0, 30.0, S, A) for n in networks.names("vv", 3, 3)},
@@ -176,8 +177,9 @@ class SearchSpace:
 
     def bound_hits(self, x, tolerance: float = HIT_TOLERANCE) -> dict:
         """Which parameters of ``x`` sit within ``tolerance`` of the range (in search coordinates)
-        from a bound: ``{"arbitrary": [names], "structural": [names], "n_arbitrary", "n_structural",
-        "share_arbitrary"}``. A parameter at an end counts under that end's kind."""
+        from a bound: ``{"arbitrary": [names], "structural": [names], "n_arbitrary",
+        "n_structural", "share_arbitrary"}``. A parameter at an end counts under that end's kind.
+        """
         u = self.to_search(np.asarray(x, dtype=np.float64).reshape(-1))
         sb = self.search_bounds
         width = sb[:, 1] - sb[:, 0]
@@ -195,8 +197,10 @@ class SearchSpace:
     def describe(self) -> dict:
         """A plain description (for config files, checkpoints and results)."""
         return {"controller": self.controller,
-                "bounds": {n: [float(lo), float(hi)] for n, lo, hi in zip(self.names, self.lower, self.upper)},
-                "arbitrary": {n: [bool(a), bool(b)] for n, (a, b) in zip(self.names, self.arbitrary)},
+                "bounds": {n: [float(lo), float(hi)]
+                           for n, lo, hi in zip(self.names, self.lower, self.upper)},
+                "arbitrary": {n: [bool(a), bool(b)]
+                              for n, (a, b) in zip(self.names, self.arbitrary)},
                 "log": [n for n, g in zip(self.names, self.log) if g]}
 
     def digest(self) -> str:
@@ -205,7 +209,8 @@ class SearchSpace:
 
 
 def search_space(controller, overrides: dict | None = None) -> SearchSpace:
-    """The search space of ``controller`` with ``overrides`` (``{name or jointN.name: (lo, hi)}``)."""
+    """The search space of ``controller`` with ``overrides`` (``{name or jointN.name: (lo, hi)}``).
+    """
     spec = _spec(controller)
     per = default_bounds(spec)
     full = [(j, n) for j in JOINT_NAMES for n in spec.param_names]
@@ -229,7 +234,8 @@ def search_space(controller, overrides: dict | None = None) -> SearchSpace:
     return SearchSpace(
         controller=spec.name, names=names,
         lower=np.array([b.lo for b in bs]), upper=np.array([b.hi for b in bs]),
-        arbitrary=np.array([[b.lo_kind == ARBITRARY, b.hi_kind == ARBITRARY] for b in bs], dtype=bool),
+        arbitrary=np.array([[b.lo_kind == ARBITRARY, b.hi_kind == ARBITRARY] for b in bs],
+                           dtype=bool),
         log=np.array([b.scale == "log" for b in bs], dtype=bool))
 
 
@@ -253,9 +259,12 @@ def _pair(val, key):
 
 
 def load_bounds(path, controller=None) -> dict:
-    """Overrides ``{name: (lower, upper)}`` from a bounds file (see the module docstring). A
-    ``controller:`` field in the file, or the ``controller`` argument (a name or a spec), validates the
-    names; both given must agree. Every problem raises ``ValueError`` naming the file and the field."""
+    """Overrides ``{name: (lower, upper)}`` from a bounds file (``docs/controllers.md``, section 6:
+    ``name: [lo, hi]`` for all joints, ``jointN.name: [lo, hi]`` for one, optionally under a
+    ``bounds:`` mapping). A ``controller:`` field in the file, or the ``controller`` argument (a
+    name or a spec), validates the names; both given must agree. Every problem raises
+    ``ValueError`` naming the file and the field.
+    """
     if controller is not None and not isinstance(controller, str):
         controller = controller.name
     src = f"bounds file '{path}'"
@@ -265,7 +274,8 @@ def load_bounds(path, controller=None) -> dict:
                          f"{type(data).__name__ if data is not None else 'an empty file'}")
     file_ctrl = data.get("controller")
     if controller is not None and file_ctrl is not None and file_ctrl != controller:
-        raise ValueError(f"{src}: field 'controller' is '{file_ctrl}' but bounds for '{controller}' were asked for")
+        raise ValueError(f"{src}: field 'controller' is '{file_ctrl}' but bounds for "
+                         f"'{controller}' were asked for")
     name = controller if controller is not None else file_ctrl
     if "bounds" in data:
         extra = sorted(str(k) for k in set(data) - {"controller", "bounds"})
@@ -273,7 +283,8 @@ def load_bounds(path, controller=None) -> dict:
             raise ValueError(f"{src}: unknown field(s) {extra} (allowed: controller, bounds)")
         raw = data["bounds"]
         if not isinstance(raw, dict):
-            raise ValueError(f"{src}: 'bounds' must be a mapping of parameter name -> [lower, upper]")
+            raise ValueError(f"{src}: 'bounds' must be a mapping of "
+                             "parameter name -> [lower, upper]")
     else:
         raw = {k: v for k, v in data.items() if k != "controller"}
     out = {}
@@ -292,7 +303,8 @@ def load_bounds(path, controller=None) -> dict:
 
 def controller_search_space(controller, bounds_file: str = "") -> SearchSpace:
     """The search space of a controller (a name or its spec) with the overrides of
-    ``bounds_file`` ('' = none)."""
+    ``bounds_file`` ('' = none).
+    """
     spec = _spec(controller)
     return search_space(spec, load_bounds(bounds_file, spec) if bounds_file else None)
 

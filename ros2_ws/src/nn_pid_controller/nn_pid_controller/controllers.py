@@ -1,17 +1,18 @@
 """The controller registry: each controller's lane step, parameters, state, bounds and display.
 
 A controller acts per joint with its own parameter set (``shared/notes/paper-notes.md``). Its step
-is written once, for lane l of a lane of episodes, ``v = lane(p, s, l, e, h)`` (``p[i, l]``: parameter
-i, ``s[i, l]``: state entry i, updated in place); :func:`register` adds a :class:`ControllerSpec`,
-and :func:`kernel_dispatch` compiles the dispatch on the integer id that the batch engine and the
-node call (an unknown id gives NaN). Adding a controller: ``docs/controllers.md``.
+is written once, for lane l of a lane of episodes, ``v = lane(p, s, l, e, h)``
+(``p[i, l]``: parameter i, ``s[i, l]``: state entry i, updated in place); :func:`register`
+adds a :class:`ControllerSpec`, and :func:`kernel_dispatch` compiles the dispatch on the
+integer id that the batch engine and the node call (an unknown id gives NaN). Adding a
+controller: ``docs/controllers.md``, section 8.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
 import dataclasses
 import types
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,22 +26,25 @@ from . import networks
 # ----------------------------------------------------------------------------------------------
 # Baseline: PID on the feedback-linearized loop, as a practitioner would (control_toolbox style):
 # V = p e + i_term + d de/dt, i_term = i * integral(e) clamped to +/- i_clamp (anti-windup by
-# clamping: the integral stops growing while clamped), de/dt by backward difference; the error before
-# the start follows derivative_start as for every controller (networks.py, "Initial conditions").
+# clamping: the integral stops growing while clamped), de/dt by backward difference; the
+# error before the start follows derivative_start as for every controller
+# (docs/controllers.md, section 1).
 # ----------------------------------------------------------------------------------------------
 PID_PARAMS = ("p", "i", "d", "i_clamp")
 PID_STATE = 3  # integral, previous error, started flag
 
-#: Conventions for the error history before the first step (see networks.py, "Initial conditions"):
-#: ``first_error`` -- e(-1) = e(0), no derivative kick (the default, for every controller); ``zero`` --
-#: e(-1) = 0, the paper's literal zero initial conditions (a derivative kick of e(0)/h).
+#: Conventions for the error history before the first step (docs/controllers.md, section 1):
+#: ``first_error`` -- e(-1) = e(0), no derivative kick (the default, for every
+#: controller); ``zero`` -- e(-1) = 0, the paper's literal zero initial conditions (a
+#: derivative kick of e(0)/h).
 DERIVATIVE_START = ("first_error", "zero")
 DEFAULT_DERIVATIVE_START = "first_error"
 
 
 def check_derivative_start(value: str) -> str:
     if value not in DERIVATIVE_START:
-        raise ValueError(f"'derivative_start' must be one of {', '.join(DERIVATIVE_START)}, got {value!r}")
+        raise ValueError("'derivative_start' must be one of "
+                         f"{', '.join(DERIVATIVE_START)}, got {value!r}")
     return value
 
 
@@ -48,9 +52,10 @@ def check_derivative_start(value: str) -> str:
 def pid_lane(p, s, l, e, h):
     """V = p e + clamp(i * integral) + d (e - e_prev) / h for lane l (one joint of one episode; the
     ``networks`` convention: ``p[i, l]``, ``s[i, l]``); state = [integral, previous error, started
-    flag]. Branch-free (vectorizes over lanes, runs on NumPy arrays without numba too)."""
+    flag]. Branch-free (vectorizes over lanes, runs on NumPy arrays without numba too).
+    """
     kp, ki, kd, i_clamp = p[0, l], p[1, l], p[2, l], p[3, l]
-    first = 1.0 - s[2, l]                   # 1.0 on the first step with derivative_start = first_error
+    first = 1.0 - s[2, l]  # 1.0 on the first step with derivative_start = first_error
     e_prev = s[1, l] + first * (e - s[1, l])
     integral = s[0, l] + h * e
     i_raw = ki * integral
@@ -65,7 +70,8 @@ def pid_lane(p, s, l, e, h):
 @njit(cache=True, error_model="numpy")
 def pid_step(p, s, e, h):
     """:func:`pid_lane` for one joint: ``p`` (4,) and ``s`` (3,) contiguous 1-D arrays (``s`` is
-    updated in place); returns V."""
+    updated in place); returns V.
+    """
     return pid_lane(p.reshape((p.size, 1)), s.reshape((s.size, 1)), 0, e, h)
 
 
@@ -111,7 +117,8 @@ class ControllerSpec:
 
     def init_state(self, derivative_start: str = DEFAULT_DERIVATIVE_START) -> np.ndarray:
         """The (3, S_MAX) initial state: zeros, and the started flag (the last entry) 0 for
-        ``first_error``, 1 for ``zero`` (:data:`DERIVATIVE_START`)."""
+        ``first_error``, 1 for ``zero`` (:data:`DERIVATIVE_START`).
+        """
         s = np.zeros((3, S_MAX))
         started = 0.0 if check_derivative_start(derivative_start) == "first_error" else 1.0
         s[:, self.n_state - 1] = started
@@ -147,7 +154,8 @@ CONTROLLERS: dict[str, ControllerSpec] = {}
 def register(spec: ControllerSpec) -> ControllerSpec:
     """Add ``spec`` to the registry; returns it with its dispatch id. A controller registered after
     the built-in ones (an extension) must fit their array sizes (:data:`P_MAX`, :data:`S_MAX`); the
-    engine and the node compile kernels for it on first use (:func:`kernel_dispatch`)."""
+    engine and the node compile kernels for it on first use (:func:`kernel_dispatch`).
+    """
     if spec.name in CONTROLLERS:
         raise ValueError(f"controller '{spec.name}' is registered already")
     if set(spec.bounds) != set(spec.param_names) or len(spec.bounds) != spec.n_params:
@@ -176,11 +184,14 @@ def unregister(name: str) -> None:
 
 
 def get_spec(name: str) -> ControllerSpec:
-    """The spec of a controller by name; an unknown name raises ``ValueError`` listing the known ones."""
+    """The spec of a controller by name; an unknown name raises ``ValueError`` listing the known
+    ones.
+    """
     try:
         return CONTROLLERS[name]
     except (KeyError, TypeError):
-        raise ValueError(f"unknown controller '{name}' (known: {', '.join(CONTROLLERS)})") from None
+        raise ValueError(f"unknown controller '{name}' (known: "
+                         f"{', '.join(CONTROLLERS)})") from None
 
 
 def in_order() -> list:
@@ -189,8 +200,8 @@ def in_order() -> list:
 
 
 register(ControllerSpec(
-    "pid", pid_lane, PID_PARAMS, PID_STATE, B.PID_BOUNDS, display="PID", colour="tab:gray", order=4,
-    equations="eq. 88 (baseline)",
+    "pid", pid_lane, PID_PARAMS, PID_STATE, B.PID_BOUNDS, display="PID", colour="tab:gray",
+    order=4, equations="eq. 88 (baseline)",
     description="PID on the feedback-linearized loop with integral clamp (anti-windup)"))
 register(ControllerSpec(
     "nn_pipd", networks.nn_pipd_lane, networks.NN_PIPD_PARAMS, networks.NN_PIPD_STATE,
@@ -221,7 +232,8 @@ def make_dispatch(specs) -> Callable:
     """The compiled ``controller_lanes(cid, params, state, e, h, v_out)`` for ``specs``: V for all
     three joints of a lane of W episodes of controller ``cid`` (``params`` (3, P_MAX, W), ``state``
     (3, S_MAX, W), updated in place, ``e`` and ``v_out`` (3, W)); NaN for an id it does not know.
-    The loop over the lanes is innermost and calls the lane step, which LLVM vectorizes."""
+    The loop over the lanes is innermost and calls the lane step, which LLVM vectorizes.
+    """
     lines = ["def controller_lanes(cid, params, state, e, h, v_out):",
              "    for j in range(3):",
              "        p = params[j]",
@@ -245,7 +257,8 @@ controller_lanes = make_dispatch(list(CONTROLLERS.values()))
 
 def rebind(dispatcher, **names) -> Callable:
     """A new compiled function with the source of ``dispatcher`` whose globals ``names`` are
-    replaced (same jit options, uncached): how a kernel is compiled for an extension's dispatch."""
+    replaced (same jit options, uncached): how a kernel is compiled for an extension's dispatch.
+    """
     py = dispatcher.py_func
     fn = types.FunctionType(py.__code__, {**py.__globals__, **names}, py.__name__,
                             py.__defaults__, py.__closure__)
@@ -256,7 +269,8 @@ def rebind(dispatcher, **names) -> Callable:
 
 def kernel_dispatch(spec: ControllerSpec):
     """The dispatch a kernel for ``spec`` compiles: the built-in one, or for an extension one that
-    knows only it (the kernels are then compiled for it, uncached)."""
+    knows only it (the kernels are then compiled for it, uncached).
+    """
     return controller_lanes if spec.cid < N_BUILTIN else make_dispatch([spec])
 
 
@@ -264,7 +278,8 @@ def kernel_dispatch(spec: ControllerSpec):
 def controller_step(cid, params, state, e, h, v_out):
     """V for all three joints of a built-in controller ``cid`` for one episode:
     :func:`controller_lanes` with a lane of one. ``params`` (3, P_MAX) and ``state`` (3, S_MAX)
-    contiguous (``state`` is updated in place), ``e`` and ``v_out`` (3,)."""
+    contiguous (``state`` is updated in place), ``e`` and ``v_out`` (3,).
+    """
     el = np.empty((3, 1))
     vl = np.empty((3, 1))
     for j in range(3):

@@ -6,8 +6,6 @@ time and missed-state rules are in ``docs/controllers.md`` ("The controller node
 """
 from __future__ import annotations
 
-import sys
-import time
 
 import numpy as np
 
@@ -18,16 +16,11 @@ from manipulator_sim.trajectories import load_trajectory
 
 from .controllers import CONTROLLERS, DERIVATIVE_START, get_spec
 from .feedback import control_kernels
-from .gains import GAINS_PREFIX, default_gains_path, gains_parameter_names, load_gains
+from .gains import default_gains_path, gains_parameter_names, load_gains
 
 
 def _trajectory_ok(spec: str) -> None:
     load_trajectory(spec)
-
-
-def _arm_ok(path: str) -> None:
-    if path:
-        ArmParams.from_yaml(path)
 
 
 CONTROLLER_PARAMETERS = ParameterTable([
@@ -41,7 +34,7 @@ CONTROLLER_PARAMETERS = ParameterTable([
     Param("trajectory", "string", "default", "reference: a name (default, paper, smooth) or a YAML file",
           check=_trajectory_ok),
     Param("arm_params_file", "string", "", "the controller's NOMINAL model (feedback linearization); "
-          "'' = the defaults", check=_arm_ok),
+          "'' = the defaults", check=ArmParams.check_file),
     Param("torque_limit", "double", DEFAULT_TORQUE_LIMIT, "commands are saturated at +/- this (N m)",
           read_only=False, range=(0.0, float("inf")), exclusive_low=True),
     Param("rate_hz", "double", 1000.0, "control rate (Hz): h = 1 / rate_hz", range=(0.0, 100000.0),
@@ -62,6 +55,46 @@ def gains_table(spec, vector) -> ParameterTable:
 #: Longest gap between two answered states taken as the sample interval (periods); beyond it the
 #: plant paused or stopped, and the step uses this many periods.
 MAX_GAP_STEPS = 100
+
+
+class StepClock:
+    """The controller's step index and sample interval from the stamps of the states it answers.
+
+    k = round((stamp - first stamp) / h); a state's sample interval is n = k - k_last periods
+    (at least 1, at most :data:`MAX_GAP_STEPS`). A stamp equal to the last one is no new state (a
+    plant re-sending it); a lower one restarts the clock (a reset). The node and the batch engine
+    (:func:`steps_from_stamps`, for the loop model's stamps) use this same rule."""
+
+    def __init__(self, h_ns: int):
+        self.h_ns = int(h_ns)
+        self.reset()
+
+    def reset(self) -> None:
+        self.t0_ns = self.last_ns = self.last_k = None
+
+    def advance(self, stamp_ns: int) -> tuple:
+        """``(new, restarted, k, n)`` for the state stamped ``stamp_ns``."""
+        if self.last_ns is not None and stamp_ns == self.last_ns:
+            return False, False, self.last_k, 0
+        restarted = self.last_ns is not None and stamp_ns < self.last_ns
+        if restarted or self.t0_ns is None:
+            self.t0_ns, self.last_k = stamp_ns, None
+        self.last_ns = stamp_ns
+        k = int(round((stamp_ns - self.t0_ns) / self.h_ns))
+        n = 1 if self.last_k is None else min(max(k - self.last_k, 1), MAX_GAP_STEPS)
+        self.last_k = k
+        return True, restarted, k, n
+
+
+def steps_from_stamps(stamps_ns, h_ns: int):
+    """``(k, n)`` arrays: :class:`StepClock`'s step index and sample interval for every stamp of a
+    strictly increasing sequence (what the node derives from a realtime plant's stamps)."""
+    clock = StepClock(h_ns)
+    k = np.empty(len(stamps_ns), dtype=np.int64)
+    n = np.empty(len(stamps_ns), dtype=np.int64)
+    for i, st in enumerate(stamps_ns):
+        _, _, k[i], n[i] = clock.advance(int(st))
+    return k, n
 
 
 class ControllerCore:
@@ -109,26 +142,20 @@ class ControllerCore:
 
     def reset(self):
         self.state = self.spec.init_state(self.derivative_start)
-        self.t0_ns = None
-        self.last_ns = None
-        self.last_k = None
+        self.clock = StepClock(self.h_ns)
         self.steps = 0
         self.missed = 0
 
     def step(self, stamp_ns: int, q, qd):
         """Returns (is_new_step, t, q_ref, qd_ref, qdd_ref). The results are in self.e/v/tau."""
-        if self.last_ns is not None and stamp_ns == self.last_ns:
+        new, restarted, k, n = self.clock.advance(stamp_ns)
+        if not new:
             return False, None, None, None, None
-        if self.last_ns is not None and stamp_ns < self.last_ns:
-            self.reset()
-        if self.t0_ns is None:
-            self.t0_ns = stamp_ns
-        self.last_ns = stamp_ns
-        k = int(round((stamp_ns - self.t0_ns) / self.h_ns))
-        t = k * self.h
-        n = 1 if self.last_k is None else min(max(k - self.last_k, 1), MAX_GAP_STEPS)
+        if restarted:
+            self.state = self.spec.init_state(self.derivative_start)
+            self.steps = self.missed = 0
         self.missed += n - 1
-        self.last_k = k
+        t = k * self.h
         q_ref, qd_ref, qdd_ref = self.trajectory.at(t)
         self._control_step(self.spec.cid, self.params, self.state, np.ascontiguousarray(q, dtype=np.float64),
                      np.ascontiguousarray(qd, dtype=np.float64), q_ref, qdd_ref, n * self.h, self.arm_nominal,

@@ -1,35 +1,10 @@
 """Gains files: a controller's parameters per joint as a ROS 2 parameters file.
 
-A gains file is what ``ros2 param dump`` would write for the controller node, gains named per joint as
-ros2_controllers name them (``gains.joint1.p`` for the PID, ``gains.joint1.kp1`` for NN-PIPD)::
-
-    # free comments; save_gains writes a description and the run's header here:
-    # header: {"tuned_by": "cooa_tuner tune", "seed": 1, ...}
-    /**:
-      ros__parameters:
-        controller: nn_pipd
-        derivative_start: first_error      # optional (nn_pid_controller.controllers.DERIVATIVE_START)
-        gains:
-          joint1: {kp1: 8.0, ki: 0.0, ...}  # every parameter of the controller, by name
-          joint2: {...}
-          joint3: {...}
-
-so both of these load it::
-
-    ros2 run nn_pid_controller controller --ros-args --params-file best_gains.yaml
-    ros2 run nn_pid_controller controller --ros-args -p gains_file:=best_gains.yaml
-
-The node key may be ``/**`` (any node, what :func:`save_gains` writes), a node name, or a dotted form
-(``gains.joint1.kp1: ...`` directly under ``ros__parameters``). :func:`load_gains` checks the
-structure, the controller name, the joints (exactly joint1..joint3), missing and extra parameter
-names, and that every value is a finite number; every problem is a ``ValueError`` whose message
-names the file and the field. Other controller-node parameters in the file (``trajectory``,
-``torque_limit``, ...) are allowed and ignored here (the node reads them from ``--params-file``);
-anything else is refused. The flat vector is joint-major, as
-:meth:`~nn_pid_controller.controllers.ControllerSpec.full_names` (``joint1.kp1``, ...).
-
-The example files shipped in ``config/`` are ``<controller>_default.yaml`` (:func:`default_gains_path`,
-the one place that finds them).
+:func:`save_gains` writes what ``ros2 param dump`` would write for the controller node (the gains
+as ``gains.<joint>.<name>`` parameters), so ``--params-file`` or ``-p gains_file:=`` loads it;
+:func:`load_gains` reads and checks one (every problem a ``ValueError`` naming the file and the
+field); :func:`default_gains_path` finds the packaged ``config/<controller>_default.yaml``. The
+format and the checks: ``docs/controllers.md``, section 7 ("Gains files").
 """
 from __future__ import annotations
 
@@ -41,11 +16,16 @@ from pathlib import Path
 
 import numpy as np
 
-from manipulator_sim.topics import JOINT_NAMES
 from manipulator_common.yaml_io import read_yaml
+from manipulator_sim.topics import JOINT_NAMES
 
-from .controllers import (DEFAULT_DERIVATIVE_START, DERIVATIVE_START, ControllerSpec, check_vector,
-                          get_spec)
+from .controllers import (
+    DEFAULT_DERIVATIVE_START,
+    DERIVATIVE_START,
+    ControllerSpec,
+    check_vector,
+    get_spec,
+)
 
 #: The prefix of the gains parameters: ``gains.<joint>.<name>``.
 GAINS_PREFIX = "gains"
@@ -59,7 +39,8 @@ HEADER_TAG = "# header: "
 class GainsFile:
     """A loaded gains file: the controller's name, the flat joint-major parameter vector, the spec,
     the derivative-start convention, and metadata (``path``, ``header``: the dict written by
-    :func:`save_gains`, or None)."""
+    :func:`save_gains`, or None).
+    """
 
     controller: str
     vector: np.ndarray
@@ -83,7 +64,8 @@ class GainsFile:
 
 
 def gains_parameter_names(spec: ControllerSpec) -> list:
-    """``gains.<joint>.<name>`` for every parameter of ``spec``, joint-major (the vector's order)."""
+    """``gains.<joint>.<name>`` for every parameter of ``spec``, joint-major (the vector's order).
+    """
     return [f"{GAINS_PREFIX}.{j}.{n}" for j in JOINT_NAMES for n in spec.param_names]
 
 
@@ -95,9 +77,11 @@ def gains_parameters(spec: ControllerSpec, vector) -> dict:
 def default_gains_path(controller: str) -> Path:
     """The packaged example gains file of a controller (``config/<controller>_default.yaml``)."""
     get_spec(controller)
-    path = Path(str(resources.files("nn_pid_controller").joinpath(f"config/{controller}_default.yaml")))
+    path = Path(str(resources.files("nn_pid_controller").joinpath(
+        f"config/{controller}_default.yaml")))
     if not path.is_file():
-        raise ValueError(f"no default gains file for controller '{controller}' ({path}); give gains_file")
+        raise ValueError("no default gains file for controller "
+                         f"'{controller}' ({path}); give gains_file")
     return path
 
 
@@ -134,25 +118,28 @@ def _flatten(d: dict, prefix: str = "") -> dict:
 def _node_parameters(data, src: str) -> dict:
     """The ``ros__parameters`` mapping of the file's node entry, flattened."""
     if not isinstance(data, dict):
-        raise ValueError(f"{src}: expected a ROS parameters file (a node name such as '/**' with a "
-                         f"'ros__parameters' mapping), got "
+        raise ValueError(f"{src}: expected a ROS parameters file (a node name such as '/**' with "
+                         "a 'ros__parameters' mapping), got "
                          f"{type(data).__name__ if data is not None else 'an empty file'}")
     entries = {}
     for node, body in data.items():
         if not isinstance(body, dict) or "ros__parameters" not in body:
-            raise ValueError(f"{src}: top-level key '{node}' must be a node name holding 'ros__parameters' "
-                             f"(a gains file looks like '/**: {{ros__parameters: {{controller: ..., gains: ...}}}}')")
+            raise ValueError(f"{src}: top-level key '{node}' must be a node name holding "
+                             "'ros__parameters' (a gains file looks like '/**: "
+                             "{ros__parameters: {controller: ..., gains: ...}}')")
         extra = set(body) - {"ros__parameters"}
         if extra:
-            raise ValueError(f"{src}: node '{node}': unknown field(s) {sorted(map(str, extra))} beside 'ros__parameters'")
+            raise ValueError(f"{src}: node '{node}': unknown field(s) "
+                             f"{sorted(map(str, extra))} beside 'ros__parameters'")
         params = body["ros__parameters"]
         if not isinstance(params, dict):
             raise ValueError(f"{src}: '{node}.ros__parameters' must be a mapping")
         entries[str(node)] = _flatten(params)
-    with_gains = {n: p for n, p in entries.items() if "controller" in p or any(k.startswith(GAINS_PREFIX + ".") for k in p)}
+    with_gains = {n: p for n, p in entries.items() if "controller" in p
+                  or any(k.startswith(GAINS_PREFIX + ".") for k in p)}
     if len(with_gains) != 1:
-        raise ValueError(f"{src}: expected exactly one node entry with 'controller' and 'gains', found "
-                         f"{len(with_gains)} ({', '.join(with_gains) or 'none'})")
+        raise ValueError(f"{src}: expected exactly one node entry with 'controller' and 'gains', "
+                         f"found {len(with_gains)} ({', '.join(with_gains) or 'none'})")
     return next(iter(with_gains.values()))
 
 
@@ -169,7 +156,9 @@ def read_header(path) -> dict | None:
 
 
 def load_gains(path) -> GainsFile:
-    """Load and validate a gains file (see the module docstring); ``ValueError`` on any problem."""
+    """Load and validate a gains file (``docs/controllers.md``, section 7); ``ValueError`` on any
+    problem.
+    """
     src = f"gains file '{path}'"
     params = _node_parameters(read_yaml(path, src), src)
     if "controller" not in params:
@@ -180,21 +169,24 @@ def load_gains(path) -> GainsFile:
         raise ValueError(f"{src}: parameter 'controller': {exc}") from None
     ds = params.get("derivative_start", DEFAULT_DERIVATIVE_START)
     if ds not in DERIVATIVE_START:
-        raise ValueError(f"{src}: parameter 'derivative_start' must be one of {', '.join(DERIVATIVE_START)}, got {ds!r}")
-    gains = {k[len(GAINS_PREFIX) + 1:]: v for k, v in params.items() if k.startswith(GAINS_PREFIX + ".")}
+        raise ValueError(f"{src}: parameter 'derivative_start' must be one of "
+                         f"{', '.join(DERIVATIVE_START)}, got {ds!r}")
+    gains = {k[len(GAINS_PREFIX) + 1:]: v for k, v in params.items()
+             if k.startswith(GAINS_PREFIX + ".")}
     others = sorted(k for k in params if not k.startswith(GAINS_PREFIX + ".")
                     and k not in {"controller", "derivative_start"} | OTHER_NODE_PARAMETERS)
     if others:
         raise ValueError(f"{src}: unknown parameter(s) {others} (a gains file holds 'controller', "
-                         f"'derivative_start', 'gains.<joint>.<name>' and the controller node's parameters)")
+                         "'derivative_start', 'gains.<joint>.<name>' and the controller node's "
+                         "parameters)")
     if GAINS_PREFIX in params:
         raise ValueError(f"{src}: 'gains' must be a mapping of joint -> {{name: value}}")
     by_joint = {}
     for key, val in gains.items():
         joint, _, name = key.partition(".")
         if not name or "." in name:
-            raise ValueError(f"{src}: 'gains.{key}': expected gains.<joint>.<parameter> with joints "
-                             f"{', '.join(JOINT_NAMES)}")
+            raise ValueError(f"{src}: 'gains.{key}': expected gains.<joint>.<parameter> with "
+                             f"joints {', '.join(JOINT_NAMES)}")
         by_joint.setdefault(joint, {})[name] = val
     unknown_j = sorted(set(by_joint) - set(JOINT_NAMES))
     if unknown_j:
@@ -202,8 +194,8 @@ def load_gains(path) -> GainsFile:
                          f"{len(JOINT_NAMES)} joints: {', '.join(JOINT_NAMES)})")
     missing_j = [j for j in JOINT_NAMES if j not in by_joint]
     if missing_j:
-        raise ValueError(f"{src}: missing joint(s) {missing_j} under 'gains': a gains file has one parameter "
-                         f"set per joint ({', '.join(JOINT_NAMES)})")
+        raise ValueError(f"{src}: missing joint(s) {missing_j} under 'gains': a gains file has "
+                         f"one parameter set per joint ({', '.join(JOINT_NAMES)})")
     vector = []
     for j in JOINT_NAMES:
         block = by_joint[j]
@@ -225,7 +217,8 @@ def load_gains(path) -> GainsFile:
 
 def _fmt(x: float) -> str:
     """A float as YAML that PyYAML and rcl both read back as the same double (``1e-05`` would be a
-    string for PyYAML, ``2500`` an integer for rcl)."""
+    string for PyYAML, ``2500`` an integer for rcl).
+    """
     s = repr(float(x))
     if "e" in s and "." not in s.split("e")[0]:
         m, ex = s.split("e")
@@ -233,16 +226,18 @@ def _fmt(x: float) -> str:
     return s
 
 
-def save_gains(path, controller: str, vector, header: dict | None = None, derivative_start: str | None = None,
-               comment: str = "") -> Path:
-    """Write a gains file that :func:`load_gains` reads back to the same vector (bit for bit) and that
-    ``--params-file`` loads. ``header`` (a JSON-able mapping, e.g. ``{"seed": 3, "command": "..."}``)
-    goes into readable comment lines and one ``# header: {json}`` line; ``comment`` (free text) into
-    comment lines before them."""
+def save_gains(path, controller: str, vector, header: dict | None = None,
+               derivative_start: str | None = None, comment: str = "") -> Path:
+    """Write a gains file that :func:`load_gains` reads back to the same vector (bit for bit) and
+    that ``--params-file`` loads. ``header`` (a JSON-able mapping, e.g.
+    ``{"seed": 3, "command": "..."}``) goes into readable comment lines and one
+    ``# header: {json}`` line; ``comment`` (free text) into comment lines before them.
+    """
     spec = get_spec(controller)
     vec = check_vector(spec, vector)
     if derivative_start is not None and derivative_start not in DERIVATIVE_START:
-        raise ValueError(f"'derivative_start' must be one of {', '.join(DERIVATIVE_START)}, got {derivative_start!r}")
+        raise ValueError("'derivative_start' must be one of "
+                         f"{', '.join(DERIVATIVE_START)}, got {derivative_start!r}")
     lines = [f"# Gains of controller '{spec.name}' ({spec.equations}): {spec.description}.",
              f"# {spec.n_params} parameters per joint, {spec.dim} in all. Load with",
              "#   ros2 run nn_pid_controller controller --ros-args --params-file <this file>",
@@ -252,7 +247,8 @@ def save_gains(path, controller: str, vector, header: dict | None = None, deriva
         if not isinstance(header, dict):
             raise ValueError("save_gains: 'header' must be a mapping")
         lines += [f"#   {k}: {' '.join(str(v).splitlines())}" for k, v in header.items()]
-        lines.append(HEADER_TAG + json.dumps(header, default=_json_default, separators=(", ", ": ")))
+        lines.append(HEADER_TAG
+                     + json.dumps(header, default=_json_default, separators=(", ", ": ")))
     lines += ["/**:", "  ros__parameters:", f"    controller: {spec.name}"]
     if derivative_start is not None:
         lines.append(f"    derivative_start: {derivative_start}")

@@ -1,102 +1,11 @@
-"""The paper's three NN-enhanced PID controllers (section 4, eqs. 89-122), per joint, in discrete time.
+"""The paper's three NN-enhanced PID controllers (section 4, eqs. 89-122), in discrete time.
 
-Interface contract (used by :mod:`nn_pid_controller.controllers`): for each controller a tuple of
-per-joint parameter names ``*_PARAMS``, a state size ``*_STATE``, the step ``*_lane(p, s, l, e, h) -> v``
-that reads lane l's parameters ``p[0:n_params, l]``, updates its state ``s[0:n_state, l]`` in place
-and returns V for it (see "Lanes" below), and ``*_step(p, s, e, h) -> v``, the same for one joint with
-1-D ``p`` and ``s``.
-Each joint n = 1..3 has its own parameter set and its own state (``shared/notes/paper-notes.md``).
-A step allocates nothing and never raises; a non-finite input or parameter gives a non-finite V
-(the batch engine then marks the episode diverged).
-
-Closed loop (section 3, with the sign of ``shared/notes/paper-notes.md``): the computed torque on the
-nominal model makes every joint a double integrator ``e'' = -V`` (e = theta_r - theta), sampled at
-h = 1 ms. The search bounds are in :mod:`nn_pid_controller.bounds`.
-
-Initial conditions: zero for every network state and accumulator (O(-1), C(-1), N(-1), T(-1), the
-integral sums), as the paper's equations imply. The error history before the start (e(-1), e(-2) and
-NN+PID's filter state f(-1)) follows ONE convention for all four controllers, selected by
-``derivative_start`` (:data:`nn_pid_controller.controllers.DERIVATIVE_START`):
-
-* ``first_error`` (the default): the error before the start equals the first error, e(-1) = e(-2) =
-  f(-1) = e(0), so the first derivative sample is 0 -- no "derivative kick", as a practitioner's PID
-  (and ros2_controllers' ``pid_controller``) starts; the kick's size would be e(0)/h, an artefact of
-  the sampling step, not of the structure;
-* ``zero``: the paper's literal zero initial conditions, e(-1) = e(-2) = f(-1) = 0, so the first
-  derivative sample is e(0)/h (in NN-PIPD and ELNN-PID it goes through a saturating activation, in
-  NN+PID through the N/(s+N) filter).
-
-Each step reads the history through ``first = 1 - started`` (the last state entry is the ``started``
-flag): ``e_prev = s_prev + first (e - s_prev)``, branch-free; :meth:`ControllerSpec.init_state` sets
-the flag to 0 for ``first_error`` (the first step substitutes e(0)) and to 1 for ``zero``.
-
-Activations: H(x) = 4/(1+e^-x) - 2 (eq. 95) and H(x) = 2/(1+e^-x) - 1 (eqs. 103, 119), as printed,
-with e^-x from :func:`manipulator_sim.vecmath.exp` (a polynomial within 1 ulp of libm's exp that
-vectorizes; libm's is a scalar call). Its argument is clamped to [-708, 709], where H is already at its
-saturation level to double precision (e^-708 ~ 3e-308, e^709 ~ 8e307), so e^-x never overflows and
-H(-1e300) = -2 exactly (the guard); NaN passes the clamp and propagates. (The identical forms
-2 tanh(x/2), tanh(x/2) cost more.)
-
-Lanes: each step is written once, as ``*_lane(p, s, l, e, h)``: ``p[i, l]`` is parameter i and
-``s[i, l]`` state entry i of lane l (one joint of one episode; the arrays are (n_params, W) and
-(n_state, W)), ``e`` that lane's error. The engine loops it over the lanes of a lane group
-(:func:`nn_pid_controller.controllers.controller_lanes`, innermost loop, vectorized by LLVM); the
-single-joint ``*_step(p, s, e, h)`` is a lane of one; with ``NUMBA_DISABLE_JIT=1`` and
-``l = slice(None)`` the same source runs on NumPy arrays of all episodes at once (the benchmark's
-reference). The steps use only arithmetic and NumPy ufuncs (no branch on a value), and every state
-entry is read before it is written (with a slice, ``s[i, l]`` is a view, not a copy).
-
-NN-PIPD (eqs. 89-98), 40 parameters per joint
-----------------------------------------------
-    P1 = kp1 e(k)   I = ki sum_{j<=k} h e(j)   P2 = kp2 e(k)   D = kd (e(k) - e(k-1)) / h
-    N1_1 = v11 P1 + v12 I      N1_2 = v21 P1 + v22 I      (eq. 93: block-diagonal feed-forward;
-    N1_3 = v33 P2 + v34 D      N1_4 = v43 P2 + v44 D       its input vector prints P2 twice)
-    O1_1 = H(N1_1) + v13 O1_1(k-1) + v31 O2_1(k-1)        (eq. 94: self-recurrence v13 v14 v23 v24,
-    O1_2 = H(N1_2) + v14 O1_2(k-1) + v32 O2_2(k-1)         recurrence from layer-2 outputs
-    O1_3 = H(N1_3) + v23 O1_3(k-1) + v41 O2_3(k-1)         v31 v32 v41 v42 -- the off-block entries
-    O1_4 = H(N1_4) + v24 O1_4(k-1) + v42 O2_4(k-1)         of the 4x4 matrix)
-    O2_1 = vv11 O1_1 + vv12 O1_4 + vv13 O2_1(k-1) + vv14 T(k-1)    (eq. 96, printed v13 v14 read
-    O2_4 = vv21 O1_1 + vv22 O1_4 + vv23 O2_4(k-1) + vv24 T(k-1)     as vv13 vv14)
-    O2_2 = vv31 O1_2 + vv32 O1_3 + vv33 O2_2(k-1) + vv34 T(k-1)    (eq. 97)
-    O2_3 = vv41 O1_2 + vv42 O1_3 + vv43 O2_3(k-1) + vv44 T(k-1)
-    V = T(k) = T(k-1) + w1 O2_1 + w2 O2_2 + w3 O2_3 + w4 O2_4     (eq. 98, incremental)
-
-The pairing follows the paper: eq. 96 pairs O1_1 (P1/I) with O1_4 (P2/D), eq. 97 pairs O1_2 (P1/I)
-with O1_3 (P2/D). Layer 2 is linear (no activation is printed). Parameter order: kp1 ki kp2 kd,
-v11..v44 and vv11..vv44 in row order (the printed matrices' indices), w1..w4.
-
-Bounds: :mod:`nn_pid_controller.bounds` (the reasoning is in its docstring).
-
-NN+PID (eqs. 99-112), 31 parameters per joint
----------------------------------------------
-    N1(k) = v [e(k), e(k-1), e(k-2)] + N1(k-1)       O1 = H(N1)       (eqs. 99-100)
-    N2(k) = vv O1(k) + N2(k-1)                       O2 = H(N2)       (eqs. 101-102)
-    O3 = w O2                                                         (eq. 104, O_3^3 read as O_3^2)
-    P = e(k),  I = sum_{j<=k} h e(j),  f(k) = a f(k-1) + (1 - a) e(k), a = exp(-n h),
-    D = (f(k) - f(k-1)) / h                                           (eqs. 105-108)
-    V = kp (O3_1 + P) + ki (O3_2 + I) + kd (O3_3 + D)                 (eqs. 109-112)
-
-The filter f = N/(s+N) e (eq. 107) is discretized exactly: the solution of f' = n (e - f) over one
-step with e held at its newest sample e(k) (zero-order-hold exact, pole a = exp(-n h) equal to the
-continuous pole for every n, DC gain 1, stable for every n >= 0 unlike forward Euler for n h > 2).
-Holding e(k) rather than e(k-1) (the strictly causal ZOH equivalent) avoids an extra one-sample
-delay in D; the sample e(k) is available when V(k) is computed. Parameter order: kp ki kd n,
-v11..v33, vv11..vv33, w11..w33 (row-major).
-
-Bounds: :mod:`nn_pid_controller.bounds` (the reasoning is in its docstring).
-
-ELNN-PID (eqs. 113-122), 48 parameters per joint
-------------------------------------------------
-    P = kp e(k),  I = ki sum_{j<=k} h e(j),  D = kd (e(k) - e(k-1)) / h      (eqs. 113-115)
-    N1 = v [P, I, D]                                                           (eq. 116)
-    C1(k) = O1(k-1) + p .* C1(k-1)        O1 = H(N1) + vc C1(k)                (eqs. 117-118)
-    C2(k) = O2(k-1) + pp .* C2(k-1)       O2 = vv O1 + vvc C2(k)               (eqs. 120-121)
-    V = T = w . O2                                                             (eq. 122)
-
-Eq. 121's first entry of the context matrix prints vv11; it is vvc11. Parameter order: kp ki kd,
-v11..v33, vc11..vc33, p1..p3, vv11..vv33, vvc11..vvc33, pp1..pp3, w1..w3.
-
-Bounds: :mod:`nn_pid_controller.bounds` (the reasoning is in its docstring).
+Per controller: the per-joint parameter names ``*_PARAMS``, the state size ``*_STATE`` (the last
+entry the ``started`` flag), the lane step ``*_lane(p, s, l, e, h) -> v`` (``p[i, l]``,
+``s[i, l]``: parameter and state entry i of lane l, the state updated in place) and
+``*_step(p, s, e, h) -> v``, a lane of one. A step allocates nothing, never raises and never
+branches on a value. The equations, the paper's ambiguities and how they are read, initial
+conditions, activations and the lane convention: ``docs/controllers.md``, sections 1 and 3-5.
 """
 
 from numba import njit
@@ -137,8 +46,9 @@ def _h_sig(x):
 
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def nn_pipd_lane(p, s, l, e, h):
-    """One step of NN-PIPD (eqs. 89-98) for lane l (one joint of one episode); see the module
-    docstring."""
+    """One step of NN-PIPD (eqs. 89-98) for lane l (one joint of one episode);
+    ``docs/controllers.md``, section 3.
+    """
     # first hidden layer: P1, I, P2, D (eqs. 89-92)
     first = 1.0 - s[11, l]              # 1.0 on the first step with derivative_start = first_error
     e1 = s[0, l] + first * (e - s[0, l])  # e(k-1)
@@ -177,8 +87,9 @@ def nn_pipd_lane(p, s, l, e, h):
 
 @njit(cache=True, error_model="numpy")
 def nn_pipd_step(p, s, e, h):
-    """:func:`nn_pipd_lane` for one joint: ``p`` (n_params,) and ``s`` (n_state,) contiguous 1-D arrays
-    (``s`` is updated in place); returns V."""
+    """:func:`nn_pipd_lane` for one joint: ``p`` (n_params,) and ``s`` (n_state,) contiguous 1-D
+    arrays (``s`` is updated in place); returns V.
+    """
     return nn_pipd_lane(p.reshape((p.size, 1)), s.reshape((s.size, 1)), 0, e, h)
 
 
@@ -192,8 +103,9 @@ NN_PID_STATE = 11
 
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def nn_pid_lane(p, s, l, e, h):
-    """One step of NN+PID (eqs. 99-112) for lane l (one joint of one episode); see the module
-    docstring."""
+    """One step of NN+PID (eqs. 99-112) for lane l (one joint of one episode);
+    ``docs/controllers.md``, section 4.
+    """
     first = 1.0 - s[10, l]              # 1.0 on the first step with derivative_start = first_error
     e1 = s[0, l] + first * (e - s[0, l])  # e(k-1)
     e2 = s[1, l] + first * (e - s[1, l])  # e(k-2)
@@ -238,8 +150,9 @@ def nn_pid_lane(p, s, l, e, h):
 
 @njit(cache=True, error_model="numpy")
 def nn_pid_step(p, s, e, h):
-    """:func:`nn_pid_lane` for one joint: ``p`` (n_params,) and ``s`` (n_state,) contiguous 1-D arrays
-    (``s`` is updated in place); returns V."""
+    """:func:`nn_pid_lane` for one joint: ``p`` (n_params,) and ``s`` (n_state,) contiguous 1-D
+    arrays (``s`` is updated in place); returns V.
+    """
     return nn_pid_lane(p.reshape((p.size, 1)), s.reshape((s.size, 1)), 0, e, h)
 
 
@@ -255,8 +168,9 @@ ELNN_PID_STATE = 15
 
 @njit(cache=True, forceinline=True, error_model="numpy", fastmath={"contract"})
 def elnn_pid_lane(p, s, l, e, h):
-    """One step of ELNN-PID (eqs. 113-122) for lane l (one joint of one episode); see the module
-    docstring."""
+    """One step of ELNN-PID (eqs. 113-122) for lane l (one joint of one episode);
+    ``docs/controllers.md``, section 5.
+    """
     # P, I, D nodes (eqs. 113-115)
     first = 1.0 - s[14, l]              # 1.0 on the first step with derivative_start = first_error
     e1 = s[0, l] + first * (e - s[0, l])  # e(k-1)
@@ -269,9 +183,12 @@ def elnn_pid_lane(p, s, l, e, h):
     c12 = s[3, l] + p[22, l] * s[6, l]
     c13 = s[4, l] + p[23, l] * s[7, l]
     # layer 1 (eqs. 116, 118); p[3:12] = v11..v33, p[12:21] = vc11..vc33
-    o11 = _h_sig(p[3, l] * pn + p[4, l] * inn + p[5, l] * dn) + p[12, l] * c11 + p[13, l] * c12 + p[14, l] * c13
-    o12 = _h_sig(p[6, l] * pn + p[7, l] * inn + p[8, l] * dn) + p[15, l] * c11 + p[16, l] * c12 + p[17, l] * c13
-    o13 = _h_sig(p[9, l] * pn + p[10, l] * inn + p[11, l] * dn) + p[18, l] * c11 + p[19, l] * c12 + p[20, l] * c13
+    o11 = (_h_sig(p[3, l] * pn + p[4, l] * inn + p[5, l] * dn)
+           + p[12, l] * c11 + p[13, l] * c12 + p[14, l] * c13)
+    o12 = (_h_sig(p[6, l] * pn + p[7, l] * inn + p[8, l] * dn)
+           + p[15, l] * c11 + p[16, l] * c12 + p[17, l] * c13)
+    o13 = (_h_sig(p[9, l] * pn + p[10, l] * inn + p[11, l] * dn)
+           + p[18, l] * c11 + p[19, l] * c12 + p[20, l] * c13)
     # context of layer 2 (eq. 120); p[42:45] = pp1..pp3
     c21 = s[8, l] + p[42, l] * s[11, l]
     c22 = s[9, l] + p[43, l] * s[12, l]
@@ -304,7 +221,8 @@ def elnn_pid_lane(p, s, l, e, h):
 
 @njit(cache=True, error_model="numpy")
 def elnn_pid_step(p, s, e, h):
-    """:func:`elnn_pid_lane` for one joint: ``p`` (n_params,) and ``s`` (n_state,) contiguous 1-D arrays
-    (``s`` is updated in place); returns V."""
+    """:func:`elnn_pid_lane` for one joint: ``p`` (n_params,) and ``s`` (n_state,) contiguous 1-D
+    arrays (``s`` is updated in place); returns V.
+    """
     return elnn_pid_lane(p.reshape((p.size, 1)), s.reshape((s.size, 1)), 0, e, h)
 

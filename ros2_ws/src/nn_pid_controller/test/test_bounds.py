@@ -2,8 +2,14 @@
 import numpy as np
 import pytest
 
-from nn_pid_controller.bounds import (ARBITRARY, STRUCTURAL, Bound, default_bounds, load_bounds,
-                                      search_space)
+from nn_pid_controller.bounds import (
+    ARBITRARY,
+    STRUCTURAL,
+    Bound,
+    default_bounds,
+    load_bounds,
+    search_space,
+)
 from nn_pid_controller.controllers import CONTROLLERS, get_spec
 
 
@@ -14,7 +20,8 @@ def test_every_parameter_has_one_bound_with_kinds(name):
     assert list(sorted(b)) == sorted(spec.param_names)
     for n, bound in b.items():
         assert bound.lo < bound.hi, n
-        assert bound.lo_kind in (STRUCTURAL, ARBITRARY) and bound.hi_kind in (STRUCTURAL, ARBITRARY)
+        assert (bound.lo_kind in (STRUCTURAL, ARBITRARY)
+                and bound.hi_kind in (STRUCTURAL, ARBITRARY))
     sp = search_space(spec)
     assert sp.dim == spec.dim and sp.names == tuple(spec.full_names())
     assert sp.arbitrary.shape == (spec.dim, 2)
@@ -45,7 +52,8 @@ def test_load_bounds_forms_and_errors(tmp_path):
         load_bounds(nested, "pid")
     bad = tmp_path / "c.yaml"
     for text, match in (("kd: 3\n", "must be \\[lower, upper\\]"), ("kd: [0, .inf]\n", "finite"),
-                        ("kd: [0, 50\n", "not valid YAML"), ("controller: pid\nkd: [0, 1]\n", "unknown parameter 'kd'"),
+                        ("kd: [0, 50\n", "not valid YAML"),
+                        ("controller: pid\nkd: [0, 1]\n", "unknown parameter 'kd'"),
                         ("bounds: {kd: [0, 1]}\nother: 1\n", "unknown field")):
         bad.write_text(text)
         with pytest.raises(ValueError, match=match) as ei:
@@ -81,9 +89,12 @@ def test_log_scale_maps_and_counts_hits_in_search_coordinates():
 def test_bound_hits_kinds():
     from dataclasses import replace
 
-    # a table of its own (the machinery, not the package's values): lower 0 structural, upper arbitrary
-    table = {"p": Bound(0.0, 2500.0, STRUCTURAL, ARBITRARY), "i": Bound(0.0, 5000.0, STRUCTURAL, ARBITRARY),
-             "d": Bound(0.0, 200.0, STRUCTURAL, ARBITRARY), "i_clamp": Bound(0.0, 100.0, STRUCTURAL, ARBITRARY)}
+    # a table of its own (the machinery, not the package's values): lower 0
+    # structural, upper arbitrary
+    table = {"p": Bound(0.0, 2500.0, STRUCTURAL, ARBITRARY),
+             "i": Bound(0.0, 5000.0, STRUCTURAL, ARBITRARY),
+             "d": Bound(0.0, 200.0, STRUCTURAL, ARBITRARY),
+             "i_clamp": Bound(0.0, 100.0, STRUCTURAL, ARBITRARY)}
     sp = search_space(replace(get_spec("pid"), bounds=table))
     x = np.array([0.0, 5000.0, 100.0, 50.0] * 3)
     hits = sp.bound_hits(x)

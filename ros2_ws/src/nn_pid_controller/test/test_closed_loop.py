@@ -1,8 +1,8 @@
 """Closed loop with the plant model: the controllers track the default trajectory.
 
 The loop is the one the node and the engine run: ``feedback.control_step`` (error, V, computed
-torque on the nominal model) then ``manipulator_sim.dynamics.plant_step`` (saturation, RK4), 10 s at
-1 ms from the start of scenario ``train_ic2`` (error 0.15 rad on every joint at t = 0).
+torque on the nominal model) then ``manipulator_sim.dynamics.plant_step`` (saturation, RK4), 10 s
+at 1 ms from the start of scenario ``train_ic2`` (error 0.15 rad on every joint at t = 0).
 
 Bounds on max |e| after 2 s. With the nominal model equal to the plant the loop is e'' = -V up to
 the 1 ms sample-and-hold of the computed torque (D(q), P + R + G and theta_r'' are evaluated at the
@@ -64,9 +64,9 @@ def test_pid_default_tracks():
     assert e_after < 3.5e-5, f"max |e| after {T_SETTLE} s = {e_after:.3g} rad (measured 2.37e-5)"
 
 
-# measured max |e| after 2 s from train_ic2 on the paper path: nn_pipd 1.075e-4 (a PD 400 e + 40 e'),
-# nn_pid and elnn_pid 2.38e-5 (PIDs with a triple pole at -15 rad/s, like pid_default): the floor set
-# by the 1 ms sample-and-hold of the computed torque
+# measured max |e| after 2 s from train_ic2 on the paper path: nn_pipd 1.075e-4 (a PD 400 e + 40
+# e'), nn_pid and elnn_pid 2.38e-5 (PIDs with a triple pole at -15 rad/s, like pid_default): the
+# floor set by the 1 ms sample-and-hold of the computed torque
 EXAMPLE_BOUND = {"nn_pipd": 1.6e-4, "nn_pid": 3.5e-5, "elnn_pid": 3.5e-5}
 
 
@@ -80,7 +80,9 @@ def test_nn_examples_track(name):
 
 
 def test_wrong_sign_diverges():
-    """The check above can fail: the PID with negated gains (positive feedback on e'' = -V) diverges."""
+    """The check above can fail: the PID with negated gains (positive feedback on e'' = -V)
+    diverges.
+    """
     g = load_gains(default_gains_path("pid"))
     x = g.vector.copy()
     x[0::4] *= -1.0
@@ -101,17 +103,19 @@ def _episode(cid, params, x0, qr, qddr, h, arm, torque_limit, dist, max_velocity
     x = x0.copy()
     x_new, e, v, tau, ta = np.empty(6), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     for k in range(qr.shape[0]):
-        control_step(cid, params, state, x[:3], x[3:], qr[k], qddr[k], h, arm, torque_limit, e, v, tau)
+        control_step(cid, params, state, x[:3], x[3:], qr[k], qddr[k], h,
+                     arm, torque_limit, e, v, tau)
         if not plant_step(x, tau, k * h, h, arm, torque_limit, dist, max_velocity, x_new, ta):
             return False
         x[:] = x_new
     return True
 
 
-# The search boxes are wide on purpose (they must not decide the tuning result, nn_pid_controller.bounds),
-# so most of their volume is unstable: non-diverged shares of uniform samples in search coordinates
-# (400 samples, seed 11, train_ic2): pid 12 %, nn_pipd 11 %, nn_pid 8 %, elnn_pid 6 %. (The first round's
-# narrow boxes gave 75-87 %.) Here 100 samples must hold at least one stable controller of each.
+# The search boxes are wide on purpose (they must not decide the tuning result,
+# nn_pid_controller.bounds), so most of their volume is unstable: non-diverged shares of uniform
+# samples in search coordinates (400 samples, seed 11, train_ic2): pid 12 %, nn_pipd 11 %, nn_pid 8
+# %, elnn_pid 6 %. (The first round's narrow boxes gave 75-87 %.) Here 100 samples must hold at
+# least one stable controller of each.
 @pytest.mark.parametrize("name", ["nn_pipd", "nn_pid", "elnn_pid", "pid"])
 def test_random_points_of_default_bounds_include_stable_controllers(name):
     spec = get_spec(name)

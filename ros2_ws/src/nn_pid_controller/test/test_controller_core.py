@@ -1,5 +1,6 @@
 """The controller node's core (no rclpy) on realtime sampling: a state it could not answer (missed)
-does not change the loop's gains: the step uses the true sample interval."""
+does not change the loop's gains: the step uses the true sample interval.
+"""
 from __future__ import annotations
 
 import numpy as np
@@ -12,7 +13,7 @@ Q2 = Q0 + np.array([2e-3, -1e-3, 3e-3])
 
 
 def pd_core(rate_hz):
-    """pid with i = 0 (the integral's first sample depends on h), p and d of the example."""
+    """The pid with i = 0 (the integral's first sample depends on h), p and d of the example."""
     core = ControllerCore("pid", str(default_gains_path("pid")), rate_hz=rate_hz)
     names = gains_parameter_names(get_spec("pid"))
     core.set_gains({n: 0.0 for n in names if n.endswith(".i")})
@@ -20,8 +21,9 @@ def pd_core(rate_hz):
 
 
 def test_a_missed_state_is_a_longer_sample_not_a_faster_error():
-    """States at 0 and 2 ms to a 1 kHz core (the 1 ms state missed) give the command of a 500 Hz core
-    that got the same two states: d (e(2 ms) - e(0)) / 2 ms, not / 1 ms."""
+    """States at 0 and 2 ms to a 1 kHz core (the 1 ms state missed) give the command of a 500 Hz
+    core that got the same two states: d (e(2 ms) - e(0)) / 2 ms, not / 1 ms.
+    """
     fast, slow = pd_core(1000.0), pd_core(500.0)
     for core in (fast, slow):
         core.step(0, Q0, QD)

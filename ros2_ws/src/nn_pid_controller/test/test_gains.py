@@ -1,4 +1,6 @@
-"""Gains files (ROS parameters files): round trip, the shipped examples, and every kind of bad input."""
+"""Gains files (ROS parameters files): round trip, the shipped examples, and every kind of bad
+input.
+"""
 import math
 
 import numpy as np
@@ -6,7 +8,12 @@ import pytest
 
 from nn_pid_controller.bounds import search_space
 from nn_pid_controller.controllers import CONTROLLERS, JOINTS, get_spec
-from nn_pid_controller.gains import default_gains_path, gains_parameter_names, load_gains, save_gains
+from nn_pid_controller.gains import (
+    default_gains_path,
+    gains_parameter_names,
+    load_gains,
+    save_gains,
+)
 
 
 def write(tmp_path, text, name="gains.yaml"):
@@ -33,7 +40,8 @@ def pid_text(joint3="{p: 675.0, i: 3375.0, d: 45.0, i_clamp: 100.0}", extra="", 
 def test_load_joint_major_vector(tmp_path):
     g = load_gains(write(tmp_path, pid_text()))
     assert g.controller == "pid" and g.spec is get_spec("pid")
-    np.testing.assert_array_equal(g.vector, [675, 3375, 45, 100, 600, 3000, 40, 90, 675, 3375, 45, 100])
+    np.testing.assert_array_equal(g.vector,
+                                  [675, 3375, 45, 100, 600, 3000, 40, 90, 675, 3375, 45, 100])
     assert g.per_joint()["joint2"] == {"p": 600.0, "i": 3000.0, "d": 40.0, "i_clamp": 90.0}
     assert g.packed().shape[0] == 3 and g.packed()[1, 0] == 600.0
     assert g.derivative_start == "first_error"
@@ -53,7 +61,8 @@ def test_node_name_and_dotted_forms(tmp_path):
 
 
 def test_other_node_parameters_are_allowed(tmp_path):
-    g = load_gains(write(tmp_path, pid_text(extra="    torque_limit: 150.0\n    trajectory: paper\n"
+    g = load_gains(write(tmp_path, pid_text(extra="    torque_limit: 150.0\n"
+                                                  "    trajectory: paper\n"
                                                   "    derivative_start: zero\n")))
     assert g.derivative_start == "zero"
 
@@ -81,7 +90,8 @@ def test_save_load_round_trip_bit_exact(tmp_path, name):
 def test_save_header_with_numpy_values(tmp_path):
     header = {"seed": np.int64(3), "training_cost": np.float64(0.25), "scenarios": ("a", "b")}
     path = save_gains(tmp_path / "g.yaml", "pid", np.ones(12), header)
-    assert load_gains(path).metadata["header"] == {"seed": 3, "training_cost": 0.25, "scenarios": ["a", "b"]}
+    assert load_gains(path).metadata["header"] == {"seed": 3,
+                                                   "training_cost": 0.25, "scenarios": ["a", "b"]}
 
 
 def test_save_refuses_bad_vectors(tmp_path):
@@ -115,8 +125,10 @@ def test_integers_and_numeric_strings_are_numbers(tmp_path):
 
 @pytest.mark.parametrize("text, match", [
     ("controller: pid\njoint1: {p: 1}\n", "top-level key 'controller' must be a node name"),
-    ("/**:\n  ros__parameters:\n    gains: {}\n", "exactly one node entry|missing parameter 'controller'"),
-    ("/**:\n  ros__parameters:\n    controller: pidd\n    gains: {joint1: {p: 1}}\n", "parameter 'controller'.*unknown controller 'pidd'"),
+    ("/**:\n  ros__parameters:\n    gains: {}\n",
+     "exactly one node entry|missing parameter 'controller'"),
+    ("/**:\n  ros__parameters:\n    controller: pidd\n    gains: {joint1: {p: 1}}\n",
+     "parameter 'controller'.*unknown controller 'pidd'"),
     ("/**:\n  ros__parameters: 3\n", "must be a mapping"),
     ("/**:\n  ros__parameters: {}\n  extra: 1\n", "unknown field"),
     ("", "an empty file"),
@@ -130,10 +142,13 @@ def test_structure_errors(tmp_path, text, match):
 
 
 def test_missing_and_extra_parameters_and_joints(tmp_path):
-    with pytest.raises(ValueError, match=r"'gains.joint3' of controller 'pid': missing parameter\(s\) \['i_clamp'\]"):
+    with pytest.raises(ValueError,
+                       match=r"'gains.joint3' of controller 'pid': missing "
+                       r"parameter\(s\) \['i_clamp'\]"):
         load_gains(write(tmp_path, pid_text(joint3="{p: 1.0, i: 1.0, d: 1.0}")))
     with pytest.raises(ValueError, match=r"unknown parameter\(s\) \['kp'\]"):
-        load_gains(write(tmp_path, pid_text(joint3="{p: 1.0, i: 1.0, d: 1.0, i_clamp: 1.0, kp: 2.0}")))
+        load_gains(write(tmp_path,
+                         pid_text(joint3="{p: 1.0, i: 1.0, d: 1.0, i_clamp: 1.0, kp: 2.0}")))
     text = pid_text().replace("      joint3:", "      joint4:")
     with pytest.raises(ValueError, match=r"unknown joint\(s\) \['joint4'\]"):
         load_gains(write(tmp_path, text))
@@ -147,7 +162,8 @@ def test_missing_and_extra_parameters_and_joints(tmp_path):
 
 
 def test_controller_mismatch_with_the_parameter_names(tmp_path):
-    text = default_gains_path("nn_pid").read_text().replace("controller: nn_pid", "controller: nn_pipd")
+    text = default_gains_path("nn_pid").read_text().replace("controller: nn_pid",
+                                                            "controller: nn_pipd")
     with pytest.raises(ValueError, match="'gains.joint1' of controller 'nn_pipd'"):
         load_gains(write(tmp_path, text))
 
@@ -161,7 +177,8 @@ def test_controller_mismatch_with_the_parameter_names(tmp_path):
 ])
 def test_bad_values(tmp_path, value, match):
     with pytest.raises(ValueError, match=match):
-        load_gains(write(tmp_path, pid_text(joint3=f"{{p: {value}, i: 1.0, d: 1.0, i_clamp: 1.0}}")))
+        load_gains(write(tmp_path,
+                         pid_text(joint3=f"{{p: {value}, i: 1.0, d: 1.0, i_clamp: 1.0}}")))
 
 
 def test_malformed_yaml_and_missing_file(tmp_path):

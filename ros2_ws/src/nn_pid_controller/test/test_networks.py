@@ -15,8 +15,14 @@ import pytest
 
 from nn_pid_controller import networks
 from nn_pid_controller.bounds import default_bounds, search_space
-from nn_pid_controller.controllers import (CONTROLLERS, DERIVATIVE_START, P_MAX, S_MAX, controller_step,
-                                           get_spec)
+from nn_pid_controller.controllers import (
+    CONTROLLERS,
+    DERIVATIVE_START,
+    P_MAX,
+    S_MAX,
+    controller_step,
+    get_spec,
+)
 
 H_STEP = 1e-3
 N_STEPS = 400
@@ -88,7 +94,8 @@ def ref_nn_pid(prm, e, h, history="zero"):
     out = []
     a = math.exp(-prm["n"] * h)
     for k in range(n):
-        x = [e[k], e[k - 1] if k >= 1 else before(e, history), e[k - 2] if k >= 2 else before(e, history)]
+        x = [e[k], e[k - 1] if k >= 1 else before(e, history),
+             e[k - 2] if k >= 2 else before(e, history)]
         N1p = N1[k - 1] if k >= 1 else [0.0] * 3
         N2p = N2[k - 1] if k >= 1 else [0.0] * 3
         for i in range(3):                                                           # (99)
@@ -169,7 +176,8 @@ def params_in_bounds(name, rng):
 
 def params_signed(name, rng, scale):
     """Every parameter of either sign (outside the default bounds on purpose), magnitude <= scale;
-    the derivative-filter N stays positive."""
+    the derivative-filter N stays positive.
+    """
     spec = get_spec(name)
     prm = {n: rng.uniform(-scale, scale) for n in spec.param_names}
     if name == "nn_pid":
@@ -178,10 +186,11 @@ def params_signed(name, rng, scale):
 
 
 def assert_close(got, want, what):
-    """Equal to rounding: 1e-11 relative to max(1, |V|). The compiled steps may fuse a multiply and an
-    add into one FMA (``fastmath={"contract"}``), which rounds differently from the plain Python
+    """Equal to rounding: 1e-11 relative to max(1, |V|). The compiled steps may fuse a multiply and
+    an add into one FMA (``fastmath={"contract"}``), which rounds differently from the plain Python
     transcription; through NN+PID's accumulating net inputs the difference grows to ~2e-12 over 400
-    steps (measured). A wrong coefficient, sign or index gives errors above 1e-6."""
+    steps (measured). A wrong coefficient, sign or index gives errors above 1e-6.
+    """
     got, want = np.asarray(got), np.asarray(want)
     assert np.all(np.isfinite(want)), f"{what}: the reference itself is not finite"
     err = np.abs(got - want) / np.maximum(1.0, np.abs(want))
@@ -209,7 +218,8 @@ def test_step_matches_paper_in_bounds(name, seed, history):
 @pytest.mark.parametrize("name", ["pid", "nn_pid"])
 def test_derivative_kick_only_with_zero_history(name):
     """A pure derivative controller (pid: d only; nn_pid: kd only with an all-pass filter) answers
-    the first error e(0) with 0 under ``first_error`` and with d e(0) / h under ``zero``."""
+    the first error e(0) with 0 under ``first_error`` and with d e(0) / h under ``zero``.
+    """
     from nn_pid_controller.controllers import pid_step
 
     spec = get_spec(name)
@@ -231,7 +241,9 @@ def test_derivative_kick_only_with_zero_history(name):
 @pytest.mark.parametrize("name", list(REFS))
 @pytest.mark.parametrize("seed", [0, 1])
 def test_step_matches_paper_signed_params_other_h(name, seed):
-    """Parameters of both signs (so a sign slip or an abs() shows) and h = 2 ms (h is not hard-coded)."""
+    """Parameters of both signs (so a sign slip or an abs() shows) and h = 2 ms (h is not
+    hard-coded).
+    """
     rng = np.random.default_rng(200 + seed)
     prm = params_signed(name, rng, 0.4)
     e = random_error(rng, 300)
@@ -244,7 +256,8 @@ def test_step_matches_paper_signed_params_other_h(name, seed):
 @pytest.mark.parametrize("name", list(REFS))
 def test_each_parameter_matters(name):
     """Perturbing any single parameter changes the output (catches a parameter the step ignores,
-    or two names read from the same slot)."""
+    or two names read from the same slot).
+    """
     rng = np.random.default_rng(7)
     prm = params_signed(name, rng, 0.4)
     e = random_error(rng, 60)
@@ -279,7 +292,8 @@ def test_nn_pid_zero_network_is_pid():
 
 def test_nn_pid_filter_is_exact_step_response():
     """The derivative filter is the exact discretization of N/(s+N): for a unit step of e at k = 0
-    (e held on each interval at its newest sample) f(k) = 1 - exp(-N (k+1) h)."""
+    (e held on each interval at its newest sample) f(k) = 1 - exp(-N (k+1) h).
+    """
     n, h = 250.0, H_STEP
     prm = {name: 0.0 for name in networks.NN_PID_PARAMS}
     prm.update(kd=1.0, n=n)
@@ -296,7 +310,8 @@ def test_nn_pid_filter_is_exact_step_response():
 
 def test_nn_pipd_output_feedback_makes_output_positional():
     """sum_j w_j vv_j4 = -1 (no layer-2 self-recurrence) turns the incremental output (eq. 98) into
-    the positional T = sum_j w_j (feed-forward part of O2_j) -- the bounds' rationale."""
+    the positional T = sum_j w_j (feed-forward part of O2_j) -- the bounds' rationale.
+    """
     prm = {name: 0.0 for name in networks.NN_PIPD_PARAMS}
     prm.update(kp1=8.0, kd=0.8, v11=1.0, v44=1.0, vv11=10.0, vv12=10.0,
                vv14=-0.05, vv24=-0.05, vv34=-0.05, vv44=-0.05, w1=5.0, w2=5.0, w3=5.0, w4=5.0)
@@ -311,7 +326,8 @@ def test_nn_pipd_output_feedback_makes_output_positional():
 @pytest.mark.parametrize("name", list(REFS))
 def test_zero_initial_conditions(name):
     """The first step sees zero history: from a zero state, V(0) only depends on e(0), and a fresh
-    zero state reproduces it after other steps (no hidden global state)."""
+    zero state reproduces it after other steps (no hidden global state).
+    """
     rng = np.random.default_rng(5)
     prm = params_in_bounds(name, rng)
     e = random_error(rng, 30)
@@ -323,7 +339,8 @@ def test_zero_initial_conditions(name):
 
 def test_activation_guard_never_overflows():
     """The activations clamp exp's argument: the pure-Python versions (math.exp raises
-    OverflowError past ~709) return the saturation level; NaN propagates."""
+    OverflowError past ~709) return the saturation level; NaN propagates.
+    """
     for fn, top in ((networks._h_pipd, 2.0), (networks._h_sig, 1.0)):
         py = fn.py_func
         assert py(-1e6) == -top and py(-800.0) == -top
@@ -331,7 +348,8 @@ def test_activation_guard_never_overflows():
         assert math.isnan(py(float("nan")))
         assert fn(-1e300) == -top and fn(1e300) == top
         for x in (-30.0, -1.0, 0.3, 12.0):  # the printed formulas
-            want = 4.0 / (1.0 + math.exp(-x)) - 2.0 if top == 2.0 else 2.0 / (1.0 + math.exp(-x)) - 1.0
+            want = (4.0 / (1.0 + math.exp(-x)) - 2.0 if top == 2.0
+                    else 2.0 / (1.0 + math.exp(-x)) - 1.0)
             assert fn(x) == pytest.approx(want, abs=1e-15)
 
 
@@ -354,7 +372,8 @@ def test_step_never_raises_and_nan_propagates(name):
 
 def test_registry_dispatch_uses_the_networks():
     """controller_step (the kernel every caller uses) gives the same V as the per-joint steps, for
-    each NN controller and a different parameter set per joint."""
+    each NN controller and a different parameter set per joint.
+    """
     rng = np.random.default_rng(8)
     for name in REFS:
         spec = get_spec(name)
@@ -368,7 +387,8 @@ def test_registry_dispatch_uses_the_networks():
             e = rng.uniform(-0.1, 0.1, 3)
             controller_step(spec.cid, params, state, e, H_STEP, v)
             for j in range(3):
-                want = STEPS[name](x[j * spec.n_params:(j + 1) * spec.n_params], own[j], e[j], H_STEP)
+                want = STEPS[name](x[j * spec.n_params:(j + 1) * spec.n_params], own[j], e[j],
+                                   H_STEP)
                 # same code, compiled in another context: equal up to rounding (FMA contraction)
                 assert v[j] == pytest.approx(want, rel=1e-13, abs=1e-13), f"{name} joint {j + 1}"
 

@@ -13,9 +13,9 @@ Starts
 * ``robot_state_publisher`` with the arm's URDF (generated from ``arm_params_file`` by
   ``manipulator_sim.urdf``; the default arm's is ``share/manipulator_sim/urdf/three_link_arm.urdf``):
   /tf from /joint_states, and /robot_description,
-* ``manipulator_sim foxglove_bridge`` on ``bridge_host``:``bridge_port`` (127.0.0.1:8765), unless
-  ``bridge:=false``: open ``ws://localhost:8765`` in the Foxglove app and import
-  ``docs/foxglove/layout.json``.
+* ``manipulator_foxglove foxglove_bridge`` on ``bridge_host``:``bridge_port`` (127.0.0.1:8765),
+  unless ``bridge:=false``: open ``ws://localhost:8765`` in the Foxglove app (or Lichtblick
+  >= 1.22.1) and import ``docs/foxglove/layout.json``.
 """
 import os
 
@@ -40,14 +40,35 @@ ARGUMENTS = (
 )
 
 
-def robot_description(arm_params_file: str) -> str:
-    """The URDF text: the installed default, or generated for ``arm_params_file``."""
+def robot_description(arm_params_file: str, env=None) -> str:
+    """The URDF text: the installed default, or generated for ``arm_params_file`` (in the
+    workspace's own environment ``env`` when there is one: the Docker image's venv)."""
     if not arm_params_file:
         with open(os.path.join(get_package_share_directory("manipulator_sim"), URDF_FILE)) as f:
             return f.read()
+    if env is not None:
+        import subprocess
+
+        return subprocess.run(["python3", "-m", "manipulator_sim.urdf", "--arm-params", arm_params_file],
+                              env=env, check=True, capture_output=True, text=True).stdout
     from manipulator_sim.urdf import load_arm_params, urdf_xml
 
     return urdf_xml(load_arm_params(arm_params_file), source=f"arm parameters file {arm_params_file}")
+
+
+def workspace_env():
+    """The environment of the workspace's own nodes, or None (the launching one).
+
+    The Docker image runs them in the venv with the locked packages (docker/Dockerfile) and the ROS
+    command line from the image's apt installation: ``MANIPULATOR_NODE_ENV`` names a file with the
+    venv's environment (NUL-separated ``NAME=value``, written by docker/entrypoint.sh), so the
+    nodes do not pick up apt ROS's Python paths and libraries that ``ros2 launch`` runs with."""
+    path = os.environ.get("MANIPULATOR_NODE_ENV", "")
+    if not path:
+        return None
+    with open(path, "rb") as f:
+        items = [e.split("=", 1) for e in f.read().decode().split("\0") if "=" in e]
+    return {k: v for k, v in items}
 
 
 def _nodes(context):
@@ -61,16 +82,17 @@ def _nodes(context):
         controller_params["gains_file"] = gains
     if arm:
         controller_params["arm_params_file"] = arm
+    env = workspace_env()
     return [
         Node(package="manipulator_sim", executable="plant", name="plant", output="screen",
-             parameters=[{"mode": mode, "arm_params_file": arm}]),
+             parameters=[{"mode": mode, "arm_params_file": arm}], env=env),
         Node(package="nn_pid_controller", executable="controller", name="nn_pid_controller", output="screen",
-             parameters=[controller_params]),
+             parameters=[controller_params], env=env),
         Node(package="robot_state_publisher", executable="robot_state_publisher", name="robot_state_publisher",
              output="screen", condition=IfCondition(LaunchConfiguration("robot_state_publisher")),
-             parameters=[{"robot_description": robot_description(arm), "use_sim_time": sim_time}]),
-        Node(package="manipulator_sim", executable="foxglove_bridge", name="foxglove_bridge", output="screen",
-             condition=IfCondition(LaunchConfiguration("bridge")),
+             parameters=[{"robot_description": robot_description(arm, env), "use_sim_time": sim_time}]),
+        Node(package="manipulator_foxglove", executable="foxglove_bridge", name="foxglove_bridge",
+             output="screen", condition=IfCondition(LaunchConfiguration("bridge")), env=env,
              parameters=[{"host": LaunchConfiguration("bridge_host").perform(context),
                           "port": int(LaunchConfiguration("bridge_port").perform(context))}]),
     ]
