@@ -99,22 +99,27 @@ def test_every_import_is_declared_by_its_rosdep_key(pkg_dir):
     assert not missing, f"{pkg_dir.name}/package.xml misses:\n  " + "\n  ".join(missing)
 
 
-def test_dockerfile_pip_line_is_exactly_the_keyless_dependencies():
+def test_the_keyless_dependencies_are_in_the_requirements_the_image_installs():
+    """A dependency without a rosdep key (a ``pip:`` comment in its package.xml) reaches the image
+    through requirements.txt, which tools/setup.sh installs there as here."""
     needed = set()
     for pkg_dir in packages():
         needed |= manifest(pkg_dir)["comment_pip"]
-    assert dockerfile_pip_packages() == needed, (
-        f"the Dockerfile's pip install line must be exactly the dependencies without a rosdep key: "
-        f"{sorted(needed)}, it has {sorted(dockerfile_pip_packages())}")
+    reqs = {re.split(r"[=<>\[]", line, maxsplit=1)[0].strip().lower()
+            for line in (ROOT / "requirements.txt").read_text().splitlines()
+            if line.strip() and not line.startswith("#")}
+    assert needed and needed <= reqs, f"not in requirements.txt: {sorted(needed - reqs)}"
+    assert "bash tools/setup.sh" in (ROOT / "docker" / "Dockerfile").read_text()
 
 
-def test_dockerfile_installs_dependencies_through_rosdep():
+def test_dockerfile_installs_the_ros_dependencies_through_rosdep():
     text = (ROOT / "docker" / "Dockerfile").read_text()
     assert "rosdep install --from-paths" in text
     apt = re.findall(r"apt-get install[^\n]*(?:\\\n[^\n]*)*", text)
     listed = {t for block in apt for t in block.replace("\\\n", " ").split() if not t.startswith("-")}
     listed -= {"apt-get", "install", "&&", "rm", "/var/lib/apt/lists/*", "\\"}
-    assert listed <= {"python3-pip"}, f"apt packages beside rosdep's: {sorted(listed - {'python3-pip'})}"
+    allowed = {"python3-venv", "python3-dev"}    # the venv of tools/setup.sh
+    assert listed <= allowed, f"apt packages beside rosdep's: {sorted(listed - allowed)}"
 
 
 def test_domain_ids_stay_in_the_safe_range(monkeypatch):

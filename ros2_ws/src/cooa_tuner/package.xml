@@ -19,6 +19,7 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- pip: cma -->
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-psutil</test_depend>
   <export>

@@ -431,7 +431,8 @@ def assemble(study_dir, controllers=None, seeds=None, study: dict | None = None,
         runs.append(run)
     runs.sort(key=lambda r: (CONTROLLER_ORDER.index(r.controller) if r.controller in CONTROLLER_ORDER else 99,
                              r.seed))
-    return StudyResults(dict(study or {}), runs, comparison, widen_check, str(d))
+    study = {"episode_end": "divergence", **(study or {})}   # the rule of this code's evaluations
+    return StudyResults(study, runs, comparison, widen_check, str(d))
 
 
 def _rel(p, root) -> str:
@@ -468,13 +469,30 @@ def load_study(path) -> StudyResults:
 # Honesty: the stored ITSE is what the engine computes for the stored x
 # ----------------------------------------------------------------------------------------------
 
+#: How a study's episodes end: at divergence only (this round's rule), or also at the safety limit
+#: max_velocity (the first study's; what a results file without the field was made with).
+EPISODE_END_RULES = ("divergence", "safety_stop")
+
+
+def episode_end_rule(results) -> str:
+    """The rule a study's episodes were evaluated with (:data:`EPISODE_END_RULES`)."""
+    rule = (results.study or {}).get("episode_end", "safety_stop")
+    if rule not in EPISODE_END_RULES:
+        raise StudyInputError(f"study.episode_end must be one of {EPISODE_END_RULES}, got {rule!r}")
+    return rule
+
+
 def verify_itse(results: StudyResults, controllers=None, rtol: float = 1e-9, runs=None) -> list:
     """Re-evaluate ``x`` of one run per controller (its median run, the one installed as the tuned
     gains; or every run in ``runs``) with the batch engine on every stored scenario, and compare the
     ITSE with the stored one to ``rtol`` relative (a diverged episode must be stored as diverged).
-    Returns the mismatches as messages; an empty list means the results are what the code computes."""
+    Returns the mismatches as messages; an empty list means the results are what the code computes.
+    The episodes end by the study's rule (``study.episode_end``: ``divergence``, or
+    ``safety_stop`` -- the first study's, which ended them at ``max_velocity`` -- when absent)."""
     from cooa_tuner.engine import EpisodeEngine
+    from manipulator_sim.scenarios import get_scenarios
 
+    safety_stop = episode_end_rule(results) == "safety_stop"
     if runs is None:
         runs = [results.median_run(c) for c in (controllers or results.controllers())]
     bad = []
@@ -483,7 +501,10 @@ def verify_itse(results: StudyResults, controllers=None, rtol: float = 1e-9, run
         if not scen:
             bad.append(f"{r.key}: no stored ITSE")
             continue
-        res = EpisodeEngine(r.controller, scen, derivative_start=r.derivative_start).evaluate(np.asarray(r.x)[None])
+        scs = get_scenarios(scen)
+        for sc in scs:
+            sc.safety_stop = safety_stop
+        res = EpisodeEngine(r.controller, scs, derivative_start=r.derivative_start).evaluate(np.asarray(r.x)[None])
         for m, name in enumerate(res.scenarios):
             got, want = float(res.itse[0, m]), r.itse[name]
             div_got, div_want = bool(res.diverged[0, m]), r.diverged(name)

@@ -1,7 +1,10 @@
-"""``ros2 run cooa_tuner tune``: tune a controller with COOA, every evaluation through episode servers.
+"""``ros2 run cooa_tuner tune``: tune a controller with COOA or CMA-ES, every evaluation through
+episode servers.
 
     ros2 run cooa_tuner tune --ros-args -p controller:=nn_pipd -p population:=100 -p iterations:=500 \\
         -p seed:=1 -p output_dir:=runs/nn_pipd
+    ros2 run cooa_tuner tune --ros-args -p controller:=nn_pipd -p optimizer:=cmaes \\
+        -p max_evaluations:=50000 -p cma_popsize:=32 -p seed:=1 -p output_dir:=runs/nn_pipd_cma
 
 Writes into ``output_dir``: ``config.yaml`` (the fully resolved configuration), ``history.csv`` (best
 cost per iteration), ``progress.jsonl`` (per iteration: best cost, evaluations, wall time, best
@@ -23,9 +26,11 @@ is split across them (same result as one server); a server that does not answer 
 ``server_wait`` seconds (or none is left), ``tune`` starts one in-process and says so; ``min_servers``
 makes it wait (up to ``server_wait``) for that many before the first batch.
 
-COOA searches the controller's :class:`~nn_pid_controller.bounds.SearchSpace` in its search
-coordinates (log10 for log-scaled bounds) and evaluates the mapped parameters. The paper's readings of
-COOA that :class:`cooa_tuner.cooa.Coot` supports are parameters (see :data:`TUNE_PARAMETERS`).
+Both optimizers search the controller's :class:`~nn_pid_controller.bounds.SearchSpace` in its search
+coordinates (log10 for log-scaled bounds) and evaluate the mapped parameters: COOA
+(:class:`cooa_tuner.cooa.Coot`, every reading of the paper a parameter) for ``iterations`` of
+``population``, CMA-ES (:class:`cooa_tuner.cmaes.CmaEs`) for ``max_evaluations`` (0 = the same
+budget, population x iterations), one generation per iteration. Parameters: :data:`TUNE_PARAMETERS`.
 """
 from __future__ import annotations
 
@@ -47,12 +52,13 @@ from manipulator_sim.scenarios import TRAINING_SCENARIOS, get_scenarios, scenari
 from nn_pid_controller.bounds import SearchSpace, controller_search_space
 from nn_pid_controller.controllers import CONTROLLERS, DEFAULT_DERIVATIVE_START, DERIVATIVE_START, get_spec
 
+from .cmaes import CmaEs, CmaOptions
 from .cooa import Coot, CootOptions
 from .objective import RHO, objective_definition, objective_digest
 
 CHECKPOINT = "checkpoint.pkl"
 PROGRESS = "progress.jsonl"
-CHECKPOINT_VERSION = 2
+CHECKPOINT_VERSION = 3
 
 
 def _non_empty(v):
@@ -74,10 +80,35 @@ def _coot_parameters() -> list:
     return out
 
 
+def _cma_parameters() -> list:
+    """One tune parameter per CMA-ES option (:class:`~cooa_tuner.cmaes.CmaOptions`), ``cma_*``
+    (the budget is ``max_evaluations``, shared with COOA's)."""
+    out = []
+    for f in CmaOptions.fields():
+        if f.name == "max_evaluations":
+            continue
+        desc = f.metadata["description"]
+        if "choices" in f.metadata:
+            out.append(Param("cma_" + f.name, "string", f.default, desc, choices=f.metadata["choices"]))
+        elif f.type in ("int", int):
+            out.append(Param("cma_" + f.name, "integer", f.default, desc, range=(0, 100_000)))
+        else:
+            out.append(Param("cma_" + f.name, "double", f.default, desc, range=(0.0, 1.0),
+                             exclusive_low=True))
+    return out
+
+
+OPTIMIZERS = ("coot", "cmaes")
+
 TUNE_PARAMETERS = ParameterTable([
     Param("controller", "string", "nn_pipd", "the controller to tune", choices=tuple(CONTROLLERS)),
+    Param("optimizer", "string", "coot", "COOA (coot, the paper's) or CMA-ES (cmaes)",
+          choices=OPTIMIZERS),
     *[p for p in _coot_parameters() if p.name in ("population", "iterations")],
-    Param("seed", "integer", 1, "seed of COOA's random generator", range=(0, 2 ** 63 - 1)),
+    Param("max_evaluations", "integer", 0, "evaluations of a run (0 = population x iterations); "
+          "COOA runs whole iterations, so its budget must be population x iterations",
+          range=(0, 100_000_000)),
+    Param("seed", "integer", 1, "seed of the optimizer's random generator", range=(0, 2 ** 63 - 1)),
     Param("output_dir", "string", "runs/tune", "directory of the run's files", check=_non_empty),
     Param("resume", "bool", False, "continue from output_dir's checkpoint (refused if the "
           "configuration differs)"),
@@ -91,6 +122,7 @@ TUNE_PARAMETERS = ParameterTable([
     Param("derivative_start", "string", DEFAULT_DERIVATIVE_START, "error history before the first "
           "step (nn_pid_controller.controllers.DERIVATIVE_START)", choices=DERIVATIVE_START),
     *[p for p in _coot_parameters() if p.name not in ("population", "iterations")],
+    *_cma_parameters(),
     Param("server_wait", "double", 3.0, "seconds to wait for an episode server before starting one "
           "in-process", range=(0.0, 3600.0)),
     Param("min_servers", "integer", 1, "wait up to server_wait seconds for this many episode "
@@ -105,6 +137,27 @@ COOA_OPTIONS = tuple(f.name for f in CootOptions.fields() if "choices" in f.meta
 
 
 class _TuneDerived:
+    def __post_init__(self):
+        if self.optimizer == "coot" and self.max_evaluations not in (0, self.population * self.iterations):
+            raise ConfigError("max_evaluations", f"COOA makes population x iterations = "
+                              f"{self.population * self.iterations} evaluations; set 0 or that")
+
+    @property
+    def budget(self) -> int:
+        """The run's evaluations."""
+        return self.max_evaluations or self.population * self.iterations
+
+    def cma_options(self) -> CmaOptions:
+        """The run's :class:`CmaOptions`."""
+        return CmaOptions(max_evaluations=self.budget, popsize=self.cma_popsize,
+                          sigma0=self.cma_sigma0, restarts=self.cma_restarts)
+
+    def optimizer_settings(self) -> dict:
+        """What defines the search (part of the resolved configuration and its digest)."""
+        if self.optimizer == "coot":
+            return {"cooa": {k: getattr(self, k) for k in COOA_OPTIONS}}
+        return {"cmaes": self.cma_options().as_dict()}
+
     def coot_options(self) -> CootOptions:
         """The run's :class:`CootOptions`."""
         return CootOptions(population=self.population, iterations=self.iterations,
@@ -156,9 +209,9 @@ def resolve(cfg: TuneConfig) -> TuningSetup:
     odigest = objective_digest(objective)
     fields = {"scenarios_yaml": scenarios_yaml(scs), "arm_nominal": arm.as_array().tolist(), "rho": cfg.rho,
               "derivative_start": cfg.derivative_start, "digest": odigest}
-    resolved = {"controller": spec.name, "population": cfg.population, "iterations": cfg.iterations,
-                "seed": cfg.seed, "cooa": {k: getattr(cfg, k) for k in COOA_OPTIONS},
-                "objective": objective, "search_space": space.describe()}
+    resolved = {"controller": spec.name, "optimizer": cfg.optimizer, "population": cfg.population,
+                "iterations": cfg.iterations, "budget": cfg.budget, "seed": cfg.seed,
+                **cfg.optimizer_settings(), "objective": objective, "search_space": space.describe()}
     digest = hashlib.sha256(json.dumps(resolved, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
     return TuningSetup(spec, space, objective, odigest, fields, resolved, digest)
 
@@ -201,10 +254,17 @@ def _fmt_time(s):
     return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
 
 
+def make_optimizer(cfg: TuneConfig, fun, space: SearchSpace):
+    """The run's optimizer over ``space``'s search box: a :class:`Coot` or a :class:`CmaEs`."""
+    if cfg.optimizer == "coot":
+        return Coot(fun, space.search_bounds, options=cfg.coot_options(), rng=cfg.seed)
+    return CmaEs(fun, space.search_bounds, options=cfg.cma_options(), rng=cfg.seed)
+
+
 def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None, setup: TuningSetup | None = None):
-    """COOA with checkpoints. ``evaluate(X) -> costs`` evaluates a batch of parameter vectors (rows,
-    parameter units); ``on_iteration(row)`` is called after every iteration with the row just appended
-    to ``progress.jsonl``. Returns the final result dict. Pure Python (no rclpy)."""
+    """COOA or CMA-ES with checkpoints. ``evaluate(X) -> costs`` evaluates a batch of parameter
+    vectors (rows, parameter units); ``on_iteration(row)`` is called after every iteration with the
+    row just appended to ``progress.jsonl``. Returns the final result dict. Pure Python (no rclpy)."""
     setup = setup or resolve(cfg)
     space = setup.space
     out = Path(cfg.output_dir)
@@ -214,7 +274,8 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None, setup: T
     def fun(U):
         return np.asarray(evaluate(space.to_params(U)), dtype=np.float64)
 
-    opt = Coot(fun, space.search_bounds, options=cfg.coot_options(), rng=cfg.seed)
+    opt = make_optimizer(cfg, fun, space)
+    label = "iter" if cfg.optimizer == "coot" else "gen"
     wall_before = 0.0
     if cfg.resume and ckpt.is_file():
         try:
@@ -233,46 +294,54 @@ def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None, setup: T
                               + (f" (and {len(diffs) - 4} more)" if len(diffs) > 4 else "")
                               + "; use another output_dir, or resume:=false to start afresh")
         opt.set_state(saved["optimizer"])
+        nfev_history = list(saved["nfev_history"])
         wall_before = saved.get("wall_s", 0.0)
         _truncate_progress(out / PROGRESS, opt.nit)
-        log(f"resuming {cfg.controller} from iteration {opt.nit}/{cfg.iterations} ({ckpt})")
+        log(f"resuming {cfg.controller} from iteration {opt.nit} ({opt.nfev}/{cfg.budget} "
+            f"evaluations; {ckpt})")
     else:
         if cfg.resume:
             log(f"resume requested but no checkpoint in {out}: starting from scratch")
         (out / PROGRESS).unlink(missing_ok=True)
+        nfev_history = []
     _atomic_write(out / "config.yaml", _config_yaml(cfg, setup).encode())
 
     t0 = time.monotonic()
-    evals_at_start, nit_at_start = opt.nfev, opt.nit
+    evals_at_start = opt.nfev
     while not opt.done:
         it_start = time.monotonic()
         opt.step()
         now = time.monotonic()
         elapsed = now - t0
         rate = (opt.nfev - evals_at_start) / elapsed if elapsed > 0 else float("nan")
-        eta = (cfg.iterations - opt.nit) * elapsed / max(opt.nit - nit_at_start, 1)
+        eta = (cfg.budget - opt.nfev) / rate if rate > 0 else float("nan")
         best_x = space.to_params(opt.best_x)
         # durable outputs first, then the checkpoint that points past them
         row = {"iteration": opt.nit, "best_cost": opt.best_cost, "nfev": opt.nfev, "evals_per_s": rate,
                "time_ns": time.time_ns(), "best_x": [float(v) for v in best_x]}
         _append_progress(out / PROGRESS, row)
-        _write_history(out / "history.csv", opt.history, cfg.population)
+        nfev_history.append(opt.nfev)
+        _write_history(out / "history.csv", opt.history, nfev_history)
         _write_gains(out / "best_gains.yaml", cfg, best_x, opt.best_cost, opt.nit)
         _atomic_write(ckpt, pickle.dumps({"version": CHECKPOINT_VERSION, "digest": setup.digest,
                                           "resolved": setup.resolved, "config": cfg.as_dict(),
-                                          "optimizer": opt.get_state(), "wall_s": wall_before + elapsed}))
-        log(f"[{cfg.controller}] iter {opt.nit}/{cfg.iterations}  best {opt.best_cost:.6e}  "
-            f"evals {opt.nfev}  {rate:,.0f} evals/s  ({now - it_start:.2f} s/iter)  ETA {_fmt_time(eta)}")
+                                          "optimizer": opt.get_state(), "nfev_history": nfev_history,
+                                          "wall_s": wall_before + elapsed}))
+        log(f"[{cfg.controller}] {label} {opt.nit}  best {opt.best_cost:.6e}  evals "
+            f"{opt.nfev}/{cfg.budget}  {rate:,.0f} evals/s  ({now - it_start:.2f} s/{label})  "
+            f"ETA {_fmt_time(eta)}")
         if on_iteration is not None:
             on_iteration(row)
     wall = wall_before + (time.monotonic() - t0)
     best_x = space.to_params(opt.best_x)
-    result = {"controller": cfg.controller, "seed": cfg.seed, "population": cfg.population,
-              "iterations": cfg.iterations, "scenarios": list(cfg.scenarios), "best_cost": float(opt.best_cost),
-              "nfev": int(opt.nfev), "nfev_total": int(opt.nfev_total), "wall_s": wall,
-              "x": [float(v) for v in best_x],
+    result = {"controller": cfg.controller, "optimizer": cfg.optimizer, "seed": cfg.seed,
+              "population": cfg.population, "iterations": cfg.iterations, "budget": cfg.budget,
+              "generations": int(opt.nit), "scenarios": list(cfg.scenarios),
+              "best_cost": float(opt.best_cost), "nfev": int(opt.nfev),
+              "nfev_total": int(opt.nfev_total), "wall_s": wall, "x": [float(v) for v in best_x],
               "parameter_names": list(space.names), "derivative_start": cfg.derivative_start,
-              "cooa": {k: getattr(cfg, k) for k in COOA_OPTIONS},
+              **cfg.optimizer_settings(),
+              **({"restarts": opt.restarts, "stopped_by": opt.stopped_by} if cfg.optimizer == "cmaes" else {}),
               "search_space": space.describe(), "bound_hits": space.bound_hits(best_x),
               "objective": setup.objective, "objective_digest": setup.objective_digest,
               "config_digest": setup.digest}
@@ -304,18 +373,18 @@ def _config_yaml(cfg, setup):
     return yaml.safe_dump(d, sort_keys=False)
 
 
-def _write_history(path, history, population):
-    # every COOA iteration makes `population` evaluations (the first one: the initial population)
-    lines = ["iteration,best_cost,nfev"] + [f"{i + 1},{c:.12e},{(i + 1) * population}"
-                                          for i, c in enumerate(history)]
+def _write_history(path, history, nfev):
+    lines = ["iteration,best_cost,nfev"] + [f"{i + 1},{c:.12e},{n}"
+                                          for i, (c, n) in enumerate(zip(history, nfev))]
     _atomic_write(path, ("\n".join(lines) + "\n").encode())
 
 
 def _write_gains(path, cfg, x, cost, iteration):
     from nn_pid_controller.gains import save_gains
 
-    header = {"tuned_by": "cooa_tuner tune", "controller": cfg.controller, "seed": cfg.seed,
-              "population": cfg.population, "iterations": cfg.iterations, "iteration": int(iteration),
+    header = {"tuned_by": f"cooa_tuner tune ({cfg.optimizer})", "controller": cfg.controller,
+              "seed": cfg.seed, "population": cfg.population, "iterations": cfg.iterations,
+              "budget": cfg.budget, "iteration": int(iteration),
               "training_scenarios": list(cfg.scenarios), "training_cost": float(cost),
               "command": cfg.command}
     tmp = path.with_name(path.name + ".tmp")
@@ -406,7 +475,7 @@ class TunerNode(Node):
 
     def on_iteration(self, row):
         try:
-            self.pub.publish(self._progress_message(row, self.cfg.controller, self.cfg.iterations,
+            self.pub.publish(self._progress_message(row, self.cfg.controller, self.cfg.iterations if self.cfg.optimizer == "coot" else 0,
                                                     list(self.setup.space.names)))
         except Exception:  # noqa: BLE001 - shutting down: the context is gone
             if self.context.ok():
