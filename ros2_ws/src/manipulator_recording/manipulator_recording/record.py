@@ -37,6 +37,7 @@ from typing import Optional
 from rclpy.node import Node
 
 from manipulator_common.runtime import STOP, run_node
+from manipulator_sim.realtime import fifo_all_threads
 
 from .errors import McapIOError
 from .msgdefs import import_message_class
@@ -67,6 +68,9 @@ def parse_args(argv=None):
                     help="cut a chunk at least this often, s")
     ap.add_argument("--compression", default="zstd", choices=("zstd", "lz4", "none"))
     ap.add_argument("--overwrite", action="store_true", help="replace an existing output")
+    ap.add_argument("--rt-priority", type=int, default=0, metavar="PRIO",
+                    help="SCHED_FIFO priority of the recorder's threads (DDS's included), below a "
+                         "realtime plant's and controller's; 0 = normal scheduling")
     ap.add_argument("--executor", default="single", choices=("single", "events"),
                     help="rclpy executor (events: experimental, fails on raw subscriptions in Jazzy)")
     args = ap.parse_args(argv)
@@ -353,6 +357,10 @@ def main(args=None) -> int:
             from rclpy.executors import SingleThreadedExecutor as Executor
         executor = Executor()
         executor.add_node(node)
+        if options.rt_priority > 0:
+            why = fifo_all_threads(options.rt_priority)
+            if why:
+                print(f"record: SCHED_FIFO refused ({why}): normal scheduling", file=sys.stderr)
         print(f"record: recording to {node.recorder.path}"
               + (f" for {options.duration:g} s" if options.duration else " (Ctrl-C to stop)"),
               flush=True)

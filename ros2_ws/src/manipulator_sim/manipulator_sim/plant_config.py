@@ -73,7 +73,8 @@ PLANT_PARAMETERS = ParameterTable([
     Param("wait_for_subscribers", "integer", 0, "lockstep: publish the first state only once "
           "joint_states has this many subscribers (an observer that must see every state)",
           range=(0, 100)),
-    Param("rt_priority", "integer", 50, "SCHED_FIFO priority of the realtime step thread, 0 = normal "
+    Param("rt_priority", "integer", 50, "SCHED_FIFO priority of the realtime step thread (the node's "
+          "other threads, DDS's included, get it minus 2), 0 = normal "
           "scheduling (refused without the privilege: a warning, normal scheduling)", range=(0, 99)),
 ])
 

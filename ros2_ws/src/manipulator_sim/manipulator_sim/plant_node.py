@@ -35,7 +35,7 @@ from .loop import MAX_AGE
 from .lockstep import (PLAIN_COMMAND_WIRE, STAMPED_COMMAND_WIRE, STATE_WIRE, TAKEN, CommandError,
                        CommandMatcher, check_torques, read_stamped)
 from .plant_config import PLANT_PARAMETERS, PlantConfig, parse_config, with_changes
-from .realtime import DeadlineLoop, LoopStats
+from .realtime import DeadlineLoop, LoopStats, fifo_all_threads
 
 
 
@@ -154,7 +154,12 @@ class PlantNode(Node):
     # -- life cycle ----------------------------------------------------------------------------
     def start(self) -> None:
         """Publish the initial state (lockstep: once ``wait_for_subscribers`` listen); in realtime
-        start the step thread."""
+        start the step thread (its threads realtime-scheduled where ``rt_priority`` > 0)."""
+        if self._realtime and self.cfg.rt_priority > 2:
+            why = fifo_all_threads(self.cfg.rt_priority - 2)
+            if why:
+                self.get_logger().warning(f"SCHED_FIFO refused ({why}): normal scheduling, expect "
+                                          f"late commands on a loaded machine")
         if self._realtime or not self.cfg.wait_for_subscribers:
             with self._lock:
                 self._publish_state()

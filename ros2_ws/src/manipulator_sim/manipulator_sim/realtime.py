@@ -58,6 +58,21 @@ def set_timer_slack(ns: int = 1000) -> None:
             pass
 
 
+def fifo_all_threads(priority: int) -> str:
+    """SCHED_FIFO at ``priority`` for every thread the process has now (the executor's, DDS's
+    reception and event threads): on a loaded machine a 1 kHz loop's messages then wait for no
+    other job. Returns '' on success, else why it was refused (normal scheduling stays)."""
+    try:
+        for tid in sorted(int(t) for t in os.listdir("/proc/self/task")):
+            try:
+                os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(priority))
+            except ProcessLookupError:
+                continue          # a thread that ended meanwhile
+    except (AttributeError, OSError) as exc:
+        return f"{type(exc).__name__}: {exc}"
+    return ""
+
+
 class LoopStats:
     """Periods between consecutive steps (ns) over a reporting window, plus counters since start.
 

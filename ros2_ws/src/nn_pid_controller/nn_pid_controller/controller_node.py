@@ -8,6 +8,7 @@ CDR bytes (:mod:`manipulator_common.cdr`). Parameters, time and gains: ``docs/co
 """
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -21,6 +22,7 @@ from std_msgs.msg import Float64MultiArray
 from manipulator_common.runtime import guarded, run_node
 from manipulator_sim import topics
 from manipulator_sim.lockstep import PLAIN_COMMAND_WIRE, STAMPED_COMMAND_WIRE, STATE_WIRE
+from manipulator_sim.realtime import fifo_all_threads
 
 from .core import CONTROLLER_PARAMETERS, ControllerCore, gains_table, order_joint_state
 from .gains import GAINS_PREFIX
@@ -55,6 +57,7 @@ class ControllerNode(Node):
         self.sub = self.create_subscription(JointState, rel(topics.JOINT_STATES),
                                             guarded(self, self._answer), state_qos, raw=True)
         self._last_answer = None        # (stamp_ns, command bytes): re-sent for a repeated state
+        self._q, self._qd = np.zeros(3), np.zeros(3)
         self.bad = 0
         self._state_timeout = p["state_timeout_s"]
         self._last_state = None
@@ -65,10 +68,20 @@ class ControllerNode(Node):
         self._watch = self.create_timer(min(self._state_timeout / 4, 0.25),
                                         guarded(self, self._watchdog),
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
+        sim_time = self.get_parameter("use_sim_time").value
+        self._rt_priority = 0 if sim_time else p["rt_priority"]
         c = self.core
         self.get_logger().info(f"controller '{c.spec.name}' ({c.spec.dim} parameters) from "
                                f"{c.gains_file}, derivative_start {c.derivative_start}, "
                                f"trajectory {c.trajectory.name}")
+
+    def start(self) -> None:
+        """Realtime scheduling for every thread of the node (not in lockstep: simulated time)."""
+        if self._rt_priority:
+            why = fifo_all_threads(self._rt_priority)
+            if why:
+                self.get_logger().warning(f"SCHED_FIFO refused ({why}): normal scheduling, expect "
+                                          f"late answers on a loaded machine")
 
     def _on_parameters(self, changes: dict):
         if "torque_limit" in changes:
@@ -104,10 +117,10 @@ class ControllerNode(Node):
         got = STATE_WIRE.decode(data, "sec", "nanosec", "position", "velocity")
         if got is not None:
             sec, nsec, q, qd = got
-            q, qd = np.array(q), np.array(qd)
-            if not (np.isfinite(q).all() and np.isfinite(qd).all()):
+            if not all(map(math.isfinite, q + qd)):
                 return None
-            return sec * 1_000_000_000 + nsec, q, qd
+            self._q[:], self._qd[:] = q, qd
+            return sec * 1_000_000_000 + nsec, self._q, self._qd
         msg = deserialize_message(data, JointState)    # another layout (names in another order)
         qq = order_joint_state(msg)
         if qq is None:

@@ -39,6 +39,9 @@ CONTROLLER_PARAMETERS = ParameterTable([
           read_only=False, range=(0.0, float("inf")), exclusive_low=True),
     Param("rate_hz", "double", 1000.0, "control rate (Hz): h = 1 / rate_hz", range=(0.0, 100000.0),
           exclusive_low=True),
+    Param("rt_priority", "integer", 45, "SCHED_FIFO priority of the node's threads (DDS's "
+          "included) in realtime, below the plant's step thread; 0 = normal scheduling (refused "
+          "without the privilege: a warning)", range=(0, 99)),
     Param("state_timeout_s", "double", 1.0, "warn once when no joint state came for this long (the plant "
           "stopped or went away); the controller keeps waiting", range=(0.0, float("inf")), exclusive_low=True),
 ])
@@ -143,6 +146,7 @@ class ControllerCore:
     def reset(self):
         self.state = self.spec.init_state(self.derivative_start)
         self.clock = StepClock(self.h_ns)
+        self._ref_k0, self._ref = -(1 << 62), None
         self.steps = 0
         self.missed = 0
 
@@ -155,13 +159,27 @@ class ControllerCore:
             self.state = self.spec.init_state(self.derivative_start)
             self.steps = self.missed = 0
         self.missed += n - 1
-        t = k * self.h
-        q_ref, qd_ref, qdd_ref = self.trajectory.at(t)
-        self._control_step(self.spec.cid, self.params, self.state, np.ascontiguousarray(q, dtype=np.float64),
-                     np.ascontiguousarray(qd, dtype=np.float64), q_ref, qdd_ref, n * self.h, self.arm_nominal,
-                     self.torque_limit, self.e, self.v, self.tau)
+        q_ref, qd_ref, qdd_ref = self.reference(k)
+        self._control_step(self.spec.cid, self.params, self.state,
+                           np.ascontiguousarray(q, dtype=np.float64),
+                           np.ascontiguousarray(qd, dtype=np.float64), q_ref, qdd_ref, n * self.h,
+                           self.arm_nominal, self.torque_limit, self.e, self.v, self.tau)
         self.steps += 1
-        return True, t, q_ref, qd_ref, qdd_ref
+        return True, k * self.h, q_ref, qd_ref, qdd_ref
+
+    #: Steps of the reference evaluated at once (one vectorized call, as the engine samples it).
+    REFERENCE_BLOCK = 1000
+
+    def reference(self, k: int):
+        """``(q_ref, qd_ref, qdd_ref)`` at t = k h, from a block of :data:`REFERENCE_BLOCK`
+        steps evaluated together (``Trajectory.evaluate`` on k h, the engine's times)."""
+        k0 = self._ref_k0
+        if not (k0 <= k < k0 + self.REFERENCE_BLOCK):
+            k0 = self._ref_k0 = k
+            t = np.arange(k, k + self.REFERENCE_BLOCK, dtype=np.float64) * self.h
+            self._ref = self.trajectory.evaluate(t)
+        i = k - k0
+        return self._ref[0][i], self._ref[1][i], self._ref[2][i]
 
 
 def order_joint_state(msg):
