@@ -25,6 +25,9 @@ setup(
             "report = manipulator_common.entry:report",
             "reproduce = manipulator_common.entry:reproduce",
             "compare_optimizers = manipulator_common.entry:compare_optimizers",
+            "confirm = manipulator_common.entry:confirm",
+            "confirm_report = manipulator_common.entry:confirm_report",
+            "compare_rules = manipulator_common.entry:compare_rules",
         ],
     },
 )

@@ -25,6 +25,9 @@ EXECUTABLES = {
     "report": "cooa_study.report",
     "reproduce": "cooa_study.reproduce",
     "compare_optimizers": "cooa_study.compare_optimizers",
+    "confirm": "cooa_study.confirm",
+    "confirm_report": "cooa_study.confirm_report",
+    "compare_rules": "cooa_study.compare_rules",
 }
 
 

@@ -214,4 +214,6 @@ def get_scenarios(names, path=None) -> list:
 #: minimizes, the robustness tests (Tables 5-8), and all of them in the report's order.
 TRAINING_SCENARIOS = ("train_ic1", "train_ic2")
 ROBUSTNESS_SCENARIOS = ("initial_condition", "disturbance", "mass_change", "all")
+#: The real loop's scenarios (the loop model from the nominal start).
+LOOP_SCENARIOS = ("loop_delay", "loop_late", "loop_jitter")
 EVALUATION_SCENARIOS = TRAINING_SCENARIOS + ROBUSTNESS_SCENARIOS

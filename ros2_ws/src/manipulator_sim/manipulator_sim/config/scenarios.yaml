@@ -26,3 +26,16 @@ scenarios:
     disturbance: {amplitude: 1.0, omega: 100.0, start: 2.0, end: 6.0}
     payload_scale: 1.1
     paper_table: "8"
+  # The real loop (manipulator_sim.loop, docs/plant.md): what a realtime plant does to the commands
+  # and stamps, played deterministically; from the nominal start, the nominal plant.
+  loop_delay:                   # every answer one step late (a controller slower than the period)
+    initial_position: [0.0, -0.7, -1.0]
+    delay_steps: 1
+  loop_late:                    # 30 % of the answers late: the plant holds the previous command
+    initial_position: [0.0, -0.7, -1.0]
+    miss_rate: 0.3
+    loop_seed: 1
+  loop_jitter:                  # states stamped late by |N(0, 0.3 ms)| (a plant that stamps its
+    initial_position: [0.0, -0.7, -1.0]   # publication times, as this one did before)
+    stamp_jitter_ms: 0.3
+    loop_seed: 2
