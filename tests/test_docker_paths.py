@@ -1,6 +1,7 @@
 """Docker cannot run here: check statically that docker/Dockerfile and docker/compose.yaml refer to
 things that exist -- every COPY source in the build context, every `ros2 run <package> <executable>`
-of compose in a workspace package that declares that executable."""
+of compose in a workspace package that declares that executable.
+"""
 from __future__ import annotations
 
 import ast
@@ -9,7 +10,6 @@ import re
 import shlex
 from pathlib import Path
 
-import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -68,7 +68,7 @@ def packages() -> dict:
 
 
 def console_scripts(pkg_dir: Path) -> dict:
-    """name -> 'module:function' from setup.py's console_scripts."""
+    """Name -> 'module:function' from setup.py's console_scripts."""
     text = (pkg_dir / "setup.py").read_text() if (pkg_dir / "setup.py").exists() else ""
     return {m.group(1): m.group(2) for m in re.finditer(r'"([\w.-]+)\s*=\s*([\w.]+:[\w.]+)"', text)}
 
@@ -122,7 +122,8 @@ def test_the_image_installs_the_locked_versions_not_apts():
     setup`), pip-installs nothing else, and skips the rosdep keys whose packages the lock pins
     (Ubuntu 24.04's numba 0.58 does not vectorize the batch engine's kernel: 342 packed against
     1972 scalar floating-point instructions, where test_engine.py wants more packed than half the
-    scalar ones; numpy 1.26, scipy 1.11, matplotlib 3.6 were never tested)."""
+    scalar ones; numpy 1.26, scipy 1.11, matplotlib 3.6 were never tested).
+    """
     text = DOCKERFILE.read_text()
     ins = dockerfile_instructions(text)
     runs = [a for i, a in ins if i == "RUN"]

@@ -1,5 +1,6 @@
 """The docs follow the code: the README's parameter tables are the nodes' own tables, its topic table
-lists every topic of manipulator_sim.topics, and the commands it shows name executables that exist."""
+lists every topic of manipulator_sim.topics, and the commands it shows name executables that exist.
+"""
 import re
 import subprocess
 import sys

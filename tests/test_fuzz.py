@@ -220,7 +220,7 @@ def live_server(tmp_path_factory):
     ex.add_node(server)
     ex.add_node(client)
     cli = client.create_client(EvaluateBatch, server.service_name)
-    assert cli.wait_for_service(10.0)
+    assert cli.wait_for_service(H.WAIT_S), f"{server.service_name} not available"
     stats = {"valid": 0, "refused": 0, "type_refused": 0}
 
     def call(req):
@@ -323,8 +323,8 @@ def fuzz_plant(tmp_path_factory):
                         "timing_period_s": 0.2}, d, "fuzz_plant")
     c = H.PlantClient(f"fuzz_torques_{os.getpid()}")
     try:
-        assert c.wait_for_state(0, timeout=30) is not None, p.stderr()
-        c.spin_for(0.5)
+        assert c.wait_for_state(0) is not None, p.stderr()
+        c.expect_matched(logs=[p])    # commands sent before the plant's subscriptions match are lost
         yield p, c
     finally:
         c.close()
@@ -336,7 +336,8 @@ def fuzz_plant(tmp_path_factory):
 @given(cmds=st.lists(st.lists(floats, max_size=5), min_size=20, max_size=60))
 def test_live_plant_never_steps_on_a_bad_command(fuzz_plant, cmds):
     """A lockstep plant and fuzzed commands on both topics: it steps exactly once per valid stamped
-    command of the current step, never on anything else, and counts each refusal."""
+    command of the current step, never on anything else, and counts each refusal.
+    """
     from builtin_interfaces.msg import Time
 
     from manipulator_sim.lockstep import CommandError, check_torques
@@ -354,17 +355,29 @@ def test_live_plant_never_steps_on_a_bad_command(fuzz_plant, cmds):
     # a fresh episode: the plant listens to plain commands again once reset (it drops that topic
     # while valid stamped commands come: one command topic per step)
     assert c.reset([0.0, -0.7, -1.0]).success
-    assert c.spin_until(lambda: c.pub.get_subscription_count() > 0, 5.0), "no plain subscription"
+    c.expect(lambda: c.pub.get_subscription_count() > 0, "no plain subscription", logs=[p])
     n0 = len(c.states)
     k0 = 0
-    r0 = c.wait_for_timing(timeout=5.0).rejected_commands
+    m = c.wait_for_timing()
+    assert m is not None, f"no plant/timing\n{H.logs_of(p)}"
+    r0 = m.rejected_commands
     stamp = Time(sec=k0 // 1_000_000_000, nanosec=k0 % 1_000_000_000)
-    for i, d in enumerate(bad):
-        c.send(d, stamp if i % 2 else None)
-        c.spin_for(0.004)   # paced: the plant's subscription keeps the last 10 messages, a burst would overflow it
+    # in batches of at most 8, each counted before the next is sent: the plant's subscriptions keep
+    # the last 10 messages, so a burst (or a plant descheduled on a loaded machine) would overflow
+    # them
+    expected = r0
+    for b in range(0, len(bad), 8):
+        batch = bad[b:b + 8]
+        for i, d in enumerate(batch, start=b):
+            c.send(d, stamp if i % 2 else None)
+            c.spin_for(0.004)
+        expected += len(batch)
+        m = c.wait_for_timing(lambda m, e=expected: m.rejected_commands >= e)
+        assert m is not None, (f"rejected_commands did not reach {expected} (from {r0})\n"
+                               f"{H.logs_of(p)}")
     c.spin_for(0.6)
     assert all(s[0] == k0 for s in c.states[n0:]), "a bad command advanced the plant"
-    m = c.wait_for_timing(lambda m: m.rejected_commands >= r0 + len(bad), timeout=5.0)
-    assert m is not None and m.rejected_commands == r0 + len(bad)
+    assert m.rejected_commands == r0 + len(bad)
     c.send([0.0, 0.1, 0.0], stamp)
-    assert c.spin_until(lambda: any(s[0] == k0 + 1_000_000 for s in c.states), 5.0), "a valid command did not step"
+    c.expect(lambda: any(s[0] == k0 + 1_000_000 for s in c.states), "a valid command did not step",
+             logs=[p])

@@ -3,7 +3,8 @@ Dockerfile installs through pip exactly the dependencies that have no rosdep key
 
 The imports are read with ``ast`` from each package's installed modules (tests excluded, they are
 ``test_depend``); the module -> rosdep key map below is the part a maintainer keeps up to date (the
-keys were checked against ros/rosdistro's rosdep/python.yaml; ``PIP_ONLY`` have no key there)."""
+keys were checked against ros/rosdistro's rosdep/python.yaml; ``PIP_ONLY`` have no key there).
+"""
 from __future__ import annotations
 
 import ast
@@ -101,7 +102,8 @@ def test_every_import_is_declared_by_its_rosdep_key(pkg_dir):
 
 def test_the_keyless_dependencies_are_in_the_requirements_the_image_installs():
     """A dependency without a rosdep key (a ``pip:`` comment in its package.xml) reaches the image
-    through requirements.txt, which tools/setup.sh installs there as here."""
+    through requirements.txt, which tools/setup.sh installs there as here.
+    """
     needed = set()
     for pkg_dir in packages():
         needed |= manifest(pkg_dir)["comment_pip"]

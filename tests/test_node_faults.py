@@ -5,7 +5,8 @@
   held torque would spin the arm up until it diverges), lockstep keeps waiting for the step's
   command -- and a new controller drives it again;
 * the plant SIGKILLed under a running controller: the controller warns once (``no joint state for
-  ...``) and stays up; a new plant (its stamps start again from 0) restarts it and is driven."""
+  ...``) and stays up; a new plant (its stamps start again from 0) restarts it and is driven.
+"""
 from __future__ import annotations
 
 import os
@@ -35,7 +36,7 @@ class Node:
     def text(self):
         return self.log.read_text(errors="replace")
 
-    def wait_for(self, text, timeout=60.0, count=1):
+    def wait_for(self, text, timeout=H.WAIT_S, count=1):
         end = time.monotonic() + timeout
         while self.text().count(text) < count:
             assert time.monotonic() < end, f"'{text}' not in {self.log.name}:\n{self.text()[-3000:]}"
@@ -65,27 +66,27 @@ CONTROLLER = ["nn_pid_controller", "controller", "--ros-args", "-p", "controller
               *GENTLE]
 
 
-def steps_of(client, timeout=3.0):
+def steps_of(client, timeout=H.WAIT_S, nodes=()):
     """Steps since start from the newest plant/timing message (the queue may hold older ones)."""
     m = client.wait_for_timing(timeout=timeout)
-    assert m is not None, "no plant/timing"
+    assert m is not None, f"no plant/timing within {timeout:g} s\n{H.logs_of(*nodes)}"
     client.spin_for(0.45)            # drain: reports come every 0.2 s
     return client.timing[-1].steps
 
 
-def assert_driven(client, *nodes, timeout=15.0):
-    """The plant is being stepped: its steps pass their count at the call (the first report may take up
-    to 30 s) + 100 within 1 s + ``timeout`` (a loaded machine may pause the pair for a while: the
-    behaviour under test is that it runs, not how soon); on failure the nodes' logs say why."""
-    s0 = steps_of(client, 30.0)
-    client.spin_for(1.0)
+def assert_driven(client, *nodes, timeout=H.WAIT_S):
+    """The plant is being stepped: its steps pass their count at the call + 100 within ``timeout``
+    (a loaded machine may pause the pair for a while: the behaviour under test is that it runs, not
+    how soon); on failure the nodes' logs say why.
+    """
+    s0 = steps_of(client, nodes=nodes)
     end = time.monotonic() + timeout
-    s = steps_of(client)
+    s = steps_of(client, nodes=nodes)
     while s <= s0 + 100 and time.monotonic() < end:
         client.spin_for(0.2)
-        s = steps_of(client)
-    logs = "\n".join(f"--- {n.log.name}:\n{n.text()[-1500:]}" for n in nodes)
-    assert s > s0 + 100, f"the plant is not driven: {s} steps, {s0} {timeout:g} s before\n{logs}"
+        s = steps_of(client, nodes=nodes)
+    assert s > s0 + 100, (f"the plant is not driven: {s} steps, {s0} {timeout:g} s before\n"
+                          f"{H.logs_of(*nodes, tail=1500)}")
 
 
 @pytest.mark.parametrize("mode", ["lockstep", "realtime"])
@@ -99,12 +100,13 @@ def test_controller_killed_under_a_running_plant(mode, tmp_path):
         ctrl.wait_for("controller 'pid'")
         assert_driven(client, plant, ctrl)
         ctrl.kill()
-        plant.wait_for("no torque command for", timeout=10.0)
+        plant.wait_for("no torque command for")
         assert plant.alive()
         assert ("pausing the simulation" if mode == "realtime" else "waiting for the command of step") in plant.text()
-        s1 = steps_of(client)
+        s1 = steps_of(client, nodes=[plant])
         client.spin_for(0.6)
-        assert steps_of(client) - s1 <= 1   # no command: no step (lockstep waits, realtime pauses)
+        # no command: no step (lockstep waits, realtime pauses)
+        assert steps_of(client, nodes=[plant]) - s1 <= 1
         # a new episode (reset_arm) and a new controller drive it again; the plant says so (a controller
         # joining mid-episode would start its reference at t = 0 away from the arm)
         assert client.reset([0.0, -0.7, -1.0]).success
@@ -130,17 +132,16 @@ def test_plant_killed_under_a_running_controller(tmp_path):
         ctrl.wait_for("controller 'pid'")
         assert_driven(client, plant, ctrl)
         plant.kill()
-        ctrl.wait_for("no joint state for", timeout=10.0)
+        ctrl.wait_for("no joint state for")
         assert ctrl.alive()
         plant2 = Node(PLANT + ["-p", "mode:=lockstep"], tmp_path / "plant2.log")
         try:
-            ctrl.wait_for("joint states again after", timeout=60.0)
+            ctrl.wait_for("joint states again after")
             # the new plant's command subscription may match the controller a little after the
-            # controller sees its first state (discovery under load): allow it some seconds
-            end = time.monotonic() + 20.0
-            while steps_of(client, 10.0) <= 100 and time.monotonic() < end:
-                pass
-            assert steps_of(client) > 100, "the controller does not drive the new plant"
+            # controller sees its first state (discovery under load): wait for the steps
+            H.wait_until(lambda: steps_of(client, nodes=[plant2, ctrl]) > 100,
+                         what="the controller does not drive the new plant", logs=[plant2, ctrl],
+                         step=client.spin_for)
         finally:
             assert plant2.kill(signal.SIGINT) == 0
         assert ctrl.alive() and "Traceback" not in ctrl.text()

@@ -2,7 +2,8 @@
 ``list_parameters`` / ``describe_parameters`` (every parameter described, typed, read-only where a
 change is not supported), ``set_parameters`` (a read-only parameter refused with a reason, a bad value
 refused naming the field, the controller's gains applied at its next step), and ``--params-file``
-loading a gains file as written by tune."""
+loading a gains file as written by tune.
+"""
 from __future__ import annotations
 
 import array
@@ -27,7 +28,7 @@ pytestmark = pytest.mark.timeout(180)
 class ParamClient:
     """rcl_interfaces parameter services of one remote node, from a private rclpy context."""
 
-    def __init__(self, node_name: str):
+    def __init__(self, node_name: str, log: Path | None = None):
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
@@ -40,14 +41,17 @@ class ParamClient:
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
         self.target = node_name
+        self.log = log      # the node's log, for failure messages
 
-    def _call(self, srv_type, name, req, timeout=20.0):
+    def _call(self, srv_type, name, req, timeout=H.WAIT_S):
         cli = self.node.create_client(srv_type, f"{self.target}/{name}")
+        logs = [self.log] if self.log else []
         try:
-            assert cli.wait_for_service(timeout_sec=timeout), f"{self.target}/{name} not available"
+            assert cli.wait_for_service(timeout_sec=timeout), \
+                f"{self.target}/{name} not available within {timeout:g} s\n{H.logs_of(*logs)}"
             fut = cli.call_async(req)
             self.ex.spin_until_future_complete(fut, timeout_sec=timeout)
-            assert fut.done(), f"{self.target}/{name} did not answer"
+            assert fut.done(), f"{self.target}/{name} did not answer\n{H.logs_of(*logs)}"
             return fut.result()
         finally:
             self.node.destroy_client(cli)
@@ -118,7 +122,8 @@ def check_descriptions(client, expected_names, read_only, changeable):
 
 def test_controller_parameters_gains_at_the_next_step(tmp_path):
     """The controller answers states on joint_torques_stamped; a gain set through set_parameters is
-    used from the next state on (checked against the rclpy-free core with the same gains)."""
+    used from the next state on (checked against the rclpy-free core with the same gains).
+    """
     import rclpy
     from builtin_interfaces.msg import Time
     from rclpy.signals import SignalHandlerOptions
@@ -129,7 +134,7 @@ def test_controller_parameters_gains_at_the_next_step(tmp_path):
 
     proc, log = start(["ros2", "run", "nn_pid_controller", "controller", "--ros-args", "-p", "controller:=pid",
                        "-r", "__node:=ctrl_params_test"], tmp_path, "controller")
-    pc = ParamClient("/ctrl_params_test")
+    pc = ParamClient("/ctrl_params_test", tmp_path / "controller.log")
     ctx = rclpy.Context()
     rclpy.init(context=ctx, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node(f"state_source_{os.getpid()}", context=ctx)
@@ -154,7 +159,7 @@ def test_controller_parameters_gains_at_the_next_step(tmp_path):
             st.header.stamp = Time(sec=0, nanosec=k * 1_000_000)
             st.name = ["joint1", "joint2", "joint3"]
             st.position, st.velocity = array.array("d", q), array.array("d", qd)
-            end = time.monotonic() + 10
+            end = time.monotonic() + H.WAIT_S
 
             def mine():
                 return [a for a in answers if a.header.stamp.nanosec == k * 1_000_000]
@@ -163,7 +168,8 @@ def test_controller_parameters_gains_at_the_next_step(tmp_path):
                 if pub.get_subscription_count() > 0:
                     pub.publish(st)
                 ex.spin_once(timeout_sec=0.2)
-            assert mine(), f"no answer from the controller for step {k}"
+            assert mine(), (f"no answer from the controller for step {k}\n"
+                            f"{H.logs_of(tmp_path / 'controller.log')}")
             a = mine()[0]
             ref.step(k * 1_000_000, q, qd)
             return np.array(a.effort), ref.tau.copy()
@@ -196,14 +202,19 @@ def test_controller_parameters_gains_at_the_next_step(tmp_path):
 
 def test_params_file_from_tune_loads_into_the_controller(tmp_path):
     """``--params-file best_gains.yaml`` (save_gains' format, what tune writes) sets every gain."""
-    from nn_pid_controller.gains import default_gains_path, gains_parameter_names, load_gains, save_gains
+    from nn_pid_controller.gains import (
+        default_gains_path,
+        gains_parameter_names,
+        load_gains,
+        save_gains,
+    )
 
     g = load_gains(default_gains_path("nn_pid"))
     x = g.vector * np.linspace(0.9, 1.1, g.vector.size)
     f = save_gains(tmp_path / "best_gains.yaml", "nn_pid", x, header={"seed": 3}, derivative_start="zero")
     proc, log = start(["ros2", "run", "nn_pid_controller", "controller", "--ros-args", "--params-file", str(f),
                        "-r", "__node:=ctrl_paramsfile_test"], tmp_path, "controller_pf")
-    pc = ParamClient("/ctrl_paramsfile_test")
+    pc = ParamClient("/ctrl_paramsfile_test", tmp_path / "controller_pf.log")
     try:
         names = gains_parameter_names(g.spec)
         got = pc.get(names + ["controller", "derivative_start"])
@@ -217,7 +228,7 @@ def test_params_file_from_tune_loads_into_the_controller(tmp_path):
     proc, log = start(["ros2", "run", "nn_pid_controller", "controller", "--ros-args", "--params-file", str(f),
                        "-p", "controller:=pid"], tmp_path, "controller_mismatch")
     try:
-        rc = proc.wait(60)
+        rc = proc.wait(H.WAIT_S)
     finally:
         stop(proc)
         log.close()
@@ -230,7 +241,7 @@ def test_plant_parameters(tmp_path):
 
     proc, log = start(["ros2", "run", "manipulator_sim", "plant", "--ros-args", "-p", "mode:=lockstep",
                        "-r", "__node:=plant_params_test", "-r", "__ns:=/plant_params_ns"], tmp_path, "plant")
-    pc = ParamClient("/plant_params_ns/plant_params_test")
+    pc = ParamClient("/plant_params_ns/plant_params_test", tmp_path / "plant.log")
     try:
         changeable = [p.name for p in PLANT_PARAMETERS if not p.read_only]
         ro = [p.name for p in PLANT_PARAMETERS if p.read_only]
@@ -258,12 +269,12 @@ def test_episode_server_and_tune_parameters(tmp_path):
                         "-p", "population:=4", "-p", "iterations:=100000", "-p", f"output_dir:={tmp_path / 'run'}",
                         "-p", "record:=false", "-r", "__node:=tune_params_test"], tmp_path, "tune")
     try:
-        pc = ParamClient("/server_params_test")
+        pc = ParamClient("/server_params_test", tmp_path / "server.log")
         try:
             check_descriptions(pc, SERVER_PARAMETERS.names(), read_only=SERVER_PARAMETERS.names(), changeable=[])
         finally:
             pc.close()
-        pc = ParamClient("/tune_params_test")
+        pc = ParamClient("/tune_params_test", tmp_path / "tune.log")
         try:
             check_descriptions(pc, TUNE_PARAMETERS.names(), read_only=["controller", "population", "seed",
                                                                      "rho", "reflection"], changeable=[])

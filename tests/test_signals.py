@@ -3,7 +3,8 @@
 
 The executables: the plant (realtime and lockstep), the controller (with a plant to answer), the
 episode server, tune (while it tunes), record and replay. Each is started as ``ros2 run`` in a process
-group of its own, given time to be up and busy (a line it logs when ready), then signalled."""
+group of its own, given time to be up and busy (a line it logs when ready), then signalled.
+"""
 from __future__ import annotations
 
 import os
@@ -28,7 +29,8 @@ CRASH_MARKS = ("Traceback", "[FATAL]", "terminate called", "Segmentation fault",
 
 def package_of(executable: str) -> str:
     """The package that installs ``executable`` (record and replay moved to manipulator_recording,
-    foxglove_bridge to manipulator_foxglove)."""
+    foxglove_bridge to manipulator_foxglove).
+    """
     from ament_index_python.packages import PackageNotFoundError, get_package_prefix
 
     for pkg in ("manipulator_recording", "manipulator_foxglove", "manipulator_sim",
@@ -54,7 +56,7 @@ class Proc:
     def text(self):
         return self.log.read_text(errors="replace")
 
-    def wait_ready(self, timeout=60.0):
+    def wait_ready(self, timeout=H.WAIT_S):
         end = time.monotonic() + timeout
         while self.ready not in self.text():
             assert self.p.poll() is None, f"exited early with {self.p.returncode}:\n{self.text()[-3000:]}"
@@ -101,7 +103,7 @@ CASES = {
                    "controller 'pid'"),
     "episode_server": (["episode_server"], "serving"),
     "tune": (["tune", "--ros-args", "-p", "controller:=pid", "-p", "population:=6", "-p", "iterations:=100000",
-              "-p", "record:=false", "-p", "server_wait:=0.5"], "iter 2/"),
+              "-p", "record:=false", "-p", "server_wait:=0.5"], "] iter 2  best"),
     "record": (["record", "--all"], "recording to"),
     "replay": (["replay", "{recording}", "--loop"], "replay: playing"),
 }
@@ -120,10 +122,15 @@ def test_signal_ends_cleanly(case, sig, tmp_path, recording):
     if case == "controller":  # a lockstep plant keeps it busy answering
         helpers.append(Proc(["plant", "--ros-args", "-p", "mode:=lockstep"], tmp_path / "plant.log", "lockstep plant at"))
     proc = Proc(args, tmp_path / f"{case}.log", ready)
+    observer = None
     try:
         proc.wait_ready()
         for h in helpers:
             h.wait_ready()
+        if case == "controller":  # busy once the pair has matched: the plant steps on its answers
+            observer = H.PlantClient(f"signals_observer_{os.getpid()}")
+            observer.expect(lambda: any(m.steps > 0 for m in observer.timing),
+                            "the plant is not stepped by the controller", logs=[proc, *helpers])
         time.sleep(1.0)   # busy: stepping, answering, tuning, recording, replaying
         rc, dt = proc.signal_and_wait(sig)
         text = proc.text()
@@ -132,6 +139,8 @@ def test_signal_ends_cleanly(case, sig, tmp_path, recording):
         for mark in CRASH_MARKS:
             assert mark not in text, f"{case} on {sig.name}: '{mark}' in its output:\n{text[-3000:]}"
     finally:
+        if observer is not None:
+            observer.close()
         proc.kill()
         for h in helpers:
             h.kill()

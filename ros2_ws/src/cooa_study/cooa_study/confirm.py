@@ -139,6 +139,36 @@ def run_entry(r: dict, tune_dir: Path, episodes: dict, gains_rel: str) -> dict:
             "config_digest": res["config_digest"], "episodes": episodes}
 
 
+def code_state(root: Path) -> dict:
+    """The commit the study's code is at and whether its sources differ from it."""
+    def git(*a):
+        return subprocess.run(["git", *a], cwd=root, capture_output=True, text=True).stdout.strip()
+
+    return {"commit": git("rev-parse", "HEAD"),
+            "dirty": bool(git("status", "--porcelain", "--", "ros2_ws/src", "tools"))}
+
+
+def write_results(docs: Path, commit: str, sha: str, proto: dict, scale: str, meta: dict,
+                  entries: list, planned: int, root: Path) -> None:
+    """``docs/results.json`` with the runs in ``entries`` (``complete`` once all ``planned`` are);
+    written through a temporary file, so a kill never leaves half a file."""
+    wall = meta["wall_s"]
+    wall["total"] = wall["tune"] + wall["evaluate"]
+    deviations_file = docs / "deviations.yaml"
+    deviations = yaml.safe_load(deviations_file.read_text()) if deviations_file.is_file() else []
+    doc = {"format": FORMAT,
+           "protocol": {"path": PROTOCOL_MD, "sha256": sha, "commit": commit, "config": proto},
+           "study": {"started": meta["started"], "scale": scale, "invocations": meta["invocations"],
+                     "machine": f"{platform.node()} ({platform.machine()}, {os.cpu_count()} CPUs)",
+                     "code": meta.get("code", []),
+                     "complete": len(entries) == planned, "runs_planned": planned,
+                     "wall_s": wall, "episode_end": "divergence", "deviations": deviations or []},
+           "runs": entries}
+    tmp = docs / "results.json.tmp"
+    tmp.write_text(json.dumps(doc, indent=1) + "\n")
+    os.replace(tmp, docs / "results.json")
+
+
 def _main(_args) -> int:
     env = os.environ
     root = find_root()
@@ -176,6 +206,9 @@ def _main(_args) -> int:
     wall = meta.setdefault("wall_s", {"tune": 0.0, "evaluate": 0.0})
     meta.setdefault("started", time.strftime("%Y-%m-%d %H:%M:%S %Z"))
     meta["invocations"] = int(meta.get("invocations", 0)) + 1
+    code = code_state(root)
+    if not meta.get("code") or meta["code"][-1] != code:   # the code of every invocation
+        meta.setdefault("code", []).append(code)
     log(f"{len(runs)} runs ({scale} scale), protocol {PROTOCOL_MD} at {commit[:12]}; "
         f"outputs in {rel(out, root)}, results in {rel(docs, root)}")
     entries, t_here, done_here = [], time.monotonic(), 0
@@ -202,6 +235,8 @@ def _main(_args) -> int:
             shutil.copyfile(td / "best_gains.yaml", gains)
             entries.append(run_entry(r, td, episodes, rel(gains, root)))
             meta_path.write_text(json.dumps(meta, indent=1) + "\n")
+            if i < len(runs):   # the runs so far, so that a partial study can be read
+                write_results(docs, commit, sha, proto, scale, meta, entries, len(runs), root)
     except Shutdown:
         log("interrupted: run it again to continue (every tune resumes from its checkpoint)")
         return 0
@@ -211,16 +246,7 @@ def _main(_args) -> int:
     finally:
         rp.stop_child(rp._child)
         meta_path.write_text(json.dumps(meta, indent=1) + "\n")
-    wall["total"] = wall["tune"] + wall["evaluate"]
-    deviations_file = docs / "deviations.yaml"
-    deviations = yaml.safe_load(deviations_file.read_text()) if deviations_file.is_file() else []
-    doc = {"format": FORMAT,
-           "protocol": {"path": PROTOCOL_MD, "sha256": sha, "commit": commit, "config": proto},
-           "study": {"started": meta["started"], "scale": scale, "invocations": meta["invocations"],
-                     "machine": f"{platform.node()} ({platform.machine()}, {os.cpu_count()} CPUs)",
-                     "wall_s": wall, "episode_end": "divergence", "deviations": deviations or []},
-           "runs": entries}
-    (docs / "results.json").write_text(json.dumps(doc, indent=1) + "\n")
+    write_results(docs, commit, sha, proto, scale, meta, entries, len(runs), root)
     log(f"results: {rel(docs / 'results.json', root)} ({len(entries)} runs); tune "
         f"{fmt_duration(wall['tune'])}, evaluate {fmt_duration(wall['evaluate'])}")
     try:

@@ -1,5 +1,6 @@
 """Test support: a small real study (tiny COOA runs and engine evaluations, in-process, no ROS graph) and a
-synthetic results document with hand-chosen numbers."""
+synthetic results document with hand-chosen numbers.
+"""
 import json
 import math
 
@@ -32,7 +33,8 @@ def _itse(c, s, scenario):
 
 def synthetic_results(controllers=CONTROLLERS, population=100, iterations=500, with_extras=True) -> dict:
     """A results.json document with the numbers above; x = each controller's example gains (inside the
-    box), bounds from the package, bound hits written by hand."""
+    box), bounds from the package, bound hits written by hand.
+    """
     from nn_pid_controller.bounds import search_space
     from nn_pid_controller.gains import default_gains_path, load_gains
 
@@ -94,7 +96,8 @@ def synthetic(tmp_path):
 def build_small_study(root, controllers=("pid", "nn_pipd"), seeds=(1, 2, 3), population=4, iterations=2):
     """A real study directory: ``cooa_tuner.tune.run_tuning`` (in-process, engine evaluations) and
     ``cooa_tuner.evaluate.run`` (engine backend) -- the functions behind ``ros2 run cooa_tuner tune`` /
-    ``evaluate`` -- at a tiny scale."""
+    ``evaluate`` -- at a tiny scale.
+    """
     from cooa_tuner import evaluate as ev
     from cooa_tuner.engine import EpisodeEngine
     from cooa_tuner.tune import TuneConfig, run_tuning
@@ -119,7 +122,8 @@ def small_study(tmp_path_factory):
 @pytest.fixture(scope="session")
 def study_kit():
     """The helpers and constants of this file for the tests (conftest is not importable under
-    --import-mode=importlib)."""
+    --import-mode=importlib).
+    """
     import types
 
     return types.SimpleNamespace(synthetic_results=synthetic_results, build_small_study=build_small_study,

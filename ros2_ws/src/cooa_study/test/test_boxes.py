@@ -2,7 +2,8 @@
 loop's stability limits (closed-loop matrices written out by hand, numpy eigenvalues), the worst
 corners of the NN-PIPD output loop and the ELNN-PID context loops, and the normalizations (an input
 gain enters only through its products with layer-1 weights: scaling one up and those down by the same
-factor gives the same controller, step for step)."""
+factor gives the same controller, step for step).
+"""
 import numpy as np
 import pytest
 
@@ -16,7 +17,8 @@ H = 1e-3
 def spectral_radius_pd(p, d, n=None):
     """The loop e'' = -V, V = p e + d D held over h (ZOH: e += h e' - h^2/2 V, e' -= h V), D the backward
     difference of e, or (n given) of f(k) = a f(k-1) + (1 - a) e(k), a = exp(-n h).
-    State (e, e', previous e or f)."""
+    State (e, e', previous e or f).
+    """
     if n is None:
         cv = np.array([p + d / H, 0.0, -d / H])
         last = np.array([1.0, 0.0, 0.0])
@@ -85,7 +87,8 @@ def _run(step, spec, prm, errors):
 ])
 def test_normalization_an_input_gain_only_scales_its_weights(name, pairs):
     """(K, v) and (c K, v / c) are the same controller: the upper end 1 of v excludes nothing the upper
-    end of K does not."""
+    end of K does not.
+    """
     spec = get_spec(name)
     step = networks.nn_pipd_step if name == "nn_pipd" else networks.elnn_pid_step
     rng = np.random.default_rng(5)

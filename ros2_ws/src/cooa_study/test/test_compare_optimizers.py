@@ -1,5 +1,6 @@
 """compare_optimizers: the same budget for every method, determinism per seed, the origin-shift map, the
-tuning problem in the tuner's coordinates, the cache (resume)."""
+tuning problem in the tuner's coordinates, the cache (resume).
+"""
 import json
 
 import numpy as np
@@ -53,7 +54,8 @@ def test_origin_shift_map_by_hand():
 
 def test_the_shift_changes_only_the_reflection():
     """COOA is equivariant to per-dimension affine maps except for eq. 130's -gBest: with
-    reflection='center' (which maps to itself) the shifted run is the same run, point for point."""
+    reflection='center' (which maps to itself) the shifted run is the same run, point for point.
+    """
     from cooa_tuner.cooa import minimize
 
     b = np.array([(0.0, 10.0)] * 4)

@@ -1,6 +1,7 @@
 """The report: per-seed medians and ranges beside the paper's values, ranks per seed, exact tests with
 Holm's correction, what holds / is contradicted / is undecided, bound hits, the comparison, figures, bad
-input. The study is synthetic with hand-chosen numbers (conftest.py), so every cell is known in advance."""
+input. The study is synthetic with hand-chosen numbers (conftest.py), so every cell is known in advance.
+"""
 import json
 import math
 import re
@@ -270,7 +271,8 @@ def test_a_study_directory_is_assembled_on_the_fly(small_study, tmp_path):
 
 def test_recordings_are_read_through_load_episodes(tmp_path, monkeypatch, study_kit):
     """--episodes recording: the median run's recording through manipulator_recording.load_episodes
-    (stubbed here); a reader that fails falls back to the engine and says so."""
+    (stubbed here); a reader that fails falls back to the engine and says so.
+    """
     import types
 
     from cooa_study.figures import simulate_episodes

@@ -1,6 +1,7 @@
 """reproduce: its configuration, the widen-check rule, the median seed, refusing a stale run directory,
 the results step on a small real study, and (COOA_STUDY_SLOW=1) the whole pipeline through ros2 run,
-killed with SIGKILL and resumed."""
+killed with SIGKILL and resumed.
+"""
 import json
 import os
 import signal
@@ -16,6 +17,25 @@ from cooa_study import reproduce as rp
 from cooa_study.results import Run
 
 ROOT = Path(__file__).resolve().parents[4]
+
+
+def wait_until(predicate, timeout: float, what: str, interval: float = 0.1):
+    """Poll ``predicate()`` until it is true; AssertionError saying ``what`` after ``timeout`` s."""
+    end = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < end, f"{what}: not within {timeout:g} s"
+        time.sleep(interval)
+
+
+def _catches(pid: int, sig: int) -> bool:
+    """True once process ``pid`` has a handler for ``sig`` (its SigCgt mask in /proc)."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    mask = next((int(line.split()[1], 16) for line in status.splitlines()
+                 if line.startswith("SigCgt:")), 0)
+    return bool(mask >> (int(sig) - 1) & 1)
 
 
 def test_settings_defaults_and_overrides(tmp_path):
@@ -92,10 +112,11 @@ def test_median_seed_and_stale_directories(tmp_path):
 
 
 def test_results_step_on_a_small_study(small_study, tmp_path):
-    """reproduce's results step: results.json rows with bounds, kinds and bound hits; gains files that load
-    and equal the tuned vectors; the median seed's gains."""
-    from nn_pid_controller.gains import load_gains
+    """Reproduce's results step: results.json rows with bounds, kinds and bound hits; gains files that load
+    and equal the tuned vectors; the median seed's gains.
+    """
     from cooa_study.results import load_results, write_results
+    from nn_pid_controller.gains import load_gains
 
     cfg = {"root": small_study, "out": small_study, "controllers": ["pid", "nn_pipd"], "seeds": [1, 2, 3],
            "study": tmp_path / "study"}
@@ -123,9 +144,10 @@ def test_results_step_on_a_small_study(small_study, tmp_path):
 @pytest.mark.skipif(os.environ.get("COOA_STUDY_SLOW") != "1",
                     reason="slow (minutes): the whole pipeline through ros2 run; set COOA_STUDY_SLOW=1")
 def test_pipeline_killed_and_resumed(tmp_path):
-    """reproduce at a tiny scale through `ros2 run`, killed with SIGKILL while tuning (its tune step must
+    """Reproduce at a tiny scale through `ros2 run`, killed with SIGKILL while tuning (its tune step must
     end with it: no orphan), then run again: it continues and ends with the same results as an
-    uninterrupted study."""
+    uninterrupted study.
+    """
     env = dict(os.environ, SEEDS="1,2", REPRODUCE_POPULATION="6", REPRODUCE_ITERATIONS="6",
                REPRODUCE_CONTROLLERS="pid", REPRODUCE_COMPARE="0",
                REPRODUCE_DOMAIN_ID=os.environ.get("ROS_DOMAIN_ID", "70"))
@@ -147,9 +169,12 @@ def test_pipeline_killed_and_resumed(tmp_path):
     assert ck.exists()
     os.kill(p.pid, signal.SIGKILL)
     p.wait()
-    time.sleep(5)
-    left = subprocess.run(["pgrep", "-g", str(p.pid)], capture_output=True, text=True).stdout.split()
-    assert left == [], "the tune step outlived a SIGKILLed reproduce"
+
+    def left():
+        return subprocess.run(["pgrep", "-g", str(p.pid)], capture_output=True, text=True).stdout.split()
+
+    # the step gets SIGTERM at once and ends within its grace time (a loaded machine: later)
+    wait_until(lambda: left() == [], 60, "the tune step outlived a SIGKILLed reproduce")
     again = study(out)
     assert again.returncode == 0, again.stderr[-2000:]
     a = json.loads((tmp_path / "ref" / "study" / "results.json").read_text())
@@ -160,7 +185,7 @@ def test_pipeline_killed_and_resumed(tmp_path):
 
 
 def _procs_mentioning(text):
-    """pids whose command line mentions ``text`` (read from /proc; nothing is signalled)."""
+    """Pids whose command line mentions ``text`` (read from /proc; nothing is signalled)."""
     out = []
     for d in Path("/proc").iterdir():
         if d.name.isdigit():
@@ -175,7 +200,8 @@ def _procs_mentioning(text):
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_sigint_sigterm_end_reproduce_cleanly(tmp_path, sig):
     """Signalled while a tuning run is in flight, reproduce stops it and exits with status 0 within 5 s,
-    without a traceback, leaving no step behind."""
+    without a traceback, leaving no step behind.
+    """
     out = tmp_path / "study"
     env = dict(os.environ, SEEDS="1", REPRODUCE_POPULATION="6", REPRODUCE_ITERATIONS="400",
                REPRODUCE_CONTROLLERS="pid", REPRODUCE_COMPARE="0", REPRODUCE_OUT=str(out),
@@ -183,7 +209,7 @@ def test_sigint_sigterm_end_reproduce_cleanly(tmp_path, sig):
     p = subprocess.Popen(["ros2", "run", "cooa_study", "reproduce"], cwd=ROOT, env=env, stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
     ck = out / "tune" / "pid_seed1" / "checkpoint.pkl"
-    t_end = time.monotonic() + 120
+    t_end = time.monotonic() + 300
     while not ck.exists() and time.monotonic() < t_end and p.poll() is None:
         time.sleep(0.1)
     assert ck.exists(), p.communicate(timeout=30)
@@ -193,15 +219,20 @@ def test_sigint_sigterm_end_reproduce_cleanly(tmp_path, sig):
     assert time.monotonic() - t0 < 5.0
     assert p.returncode == 0, stderr[-2000:]
     assert "Traceback" not in stderr and "interrupted" in stdout
-    time.sleep(1.0)
-    assert _procs_mentioning(str(out)) == []
+    # no step left behind: what reproduce stopped is gone (at once; later on a loaded machine), a
+    # tune that had not been stopped would go on for minutes
+    wait_until(lambda: _procs_mentioning(str(out)) == [], 30, "processes of the study left behind")
 
 
 def test_sigterm_ends_compare_optimizers_cleanly():
     p = subprocess.Popen([sys.executable, "-m", "cooa_study.compare_optimizers", "--functions", "sphere",
                           "--budget", "100000000", "--population", "50", "--seed-list", "1"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    # running under the signal policy (its SIGTERM handler installed), then busy for a moment
+    wait_until(lambda: _catches(p.pid, signal.SIGTERM) or p.poll() is not None, 60,
+               "compare_optimizers never installed its SIGTERM handler")
+    assert p.poll() is None, p.communicate()
+    time.sleep(1.0)
     t0 = time.monotonic()
     p.send_signal(signal.SIGTERM)
     _, stderr = p.communicate(timeout=30)

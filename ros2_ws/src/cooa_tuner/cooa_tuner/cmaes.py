@@ -74,7 +74,8 @@ class CmaEs:
 
     Attributes as :class:`~cooa_tuner.cooa.Coot`'s: ``best_x``, ``best_cost``, ``nit``
     (generations), ``nfev`` (evaluations), ``history`` (best cost after each generation),
-    ``done``; ``restarts`` counts the runs after the first."""
+    ``done``; ``restarts`` counts the runs after the first.
+    """
 
     def __init__(self, fun: Optional[Callable], bounds, *, options: Optional[CmaOptions] = None,
                  rng: Any = None, **option_values):

@@ -53,13 +53,26 @@ from numba import njit, prange
 
 from manipulator_sim.dynamics import ArmParams, divergence_velocity, plant_step_lanes
 from manipulator_sim.scenarios import TRAINING_SCENARIOS, Scenario, get_scenarios
-from nn_pid_controller.controllers import (DEFAULT_DERIVATIVE_START, N_BUILTIN, P_MAX, S_MAX,
-                                          ControllerSpec, get_spec, rebind)
+from nn_pid_controller.controllers import (
+    DEFAULT_DERIVATIVE_START,
+    N_BUILTIN,
+    P_MAX,
+    S_MAX,
+    ControllerSpec,
+    get_spec,
+    rebind,
+)
 from nn_pid_controller.core import steps_from_stamps
 from nn_pid_controller.feedback import control_kernels, control_step_lanes
 
 from .monitor import AT_LIMIT, NEVER, PEAK_TORQUE, PEAK_VELOCITY, first_limit, monitor_update_lanes
-from .objective import RHO, objective_definition, objective_digest, objective_update, objective_update_lanes
+from .objective import (
+    RHO,
+    objective_definition,
+    objective_digest,
+    objective_update,
+    objective_update_lanes,
+)
 
 __all__ = ["LANES", "BatchResult", "EpisodeEngine", "RHO", "make_fitness", "objective_update"]
 
@@ -75,7 +88,8 @@ def _run_group(sc, first, count, n_scen, cid, params, state0, x0, arm_plant, dis
     """One lane group: scenario ``sc``, candidates ``first`` .. ``first + count - 1`` in lanes
     0 .. count - 1 (the rest padding); episode index of candidate c on scenario s: c * n_scen + s.
     The step functions are inlined here (``forceinline``), where LLVM sees the constant shapes of the
-    group's arrays and vectorizes their lane loops."""
+    group's arrays and vectorizes their lane loops.
+    """
     x = np.empty((6, LANES))
     xn = np.empty((6, LANES))
     prm = np.empty((3, P_MAX, LANES))
@@ -189,7 +203,8 @@ def _run_lanes(cid, params, state0, g_scen, g_first, g_count, n_scen, x0, arm_pl
 @functools.lru_cache(maxsize=None)
 def batch_kernel(spec: ControllerSpec):
     """:func:`_run_lanes` for ``spec``: the cached kernel of the built-in controllers, or one compiled
-    for an extension's dispatch (:func:`nn_pid_controller.feedback.control_kernels`)."""
+    for an extension's dispatch (:func:`nn_pid_controller.feedback.control_kernels`).
+    """
     if spec.cid < N_BUILTIN:
         return _run_lanes
     group = rebind(_run_group, control_step_lanes=control_kernels(spec)[0])
@@ -199,7 +214,8 @@ def batch_kernel(spec: ControllerSpec):
 def lane_groups(n_candidates: int, n_scenarios: int, lanes: int = LANES):
     """The lane groups of a batch: (scenario, first candidate, number of candidates) per group, as
     three int64 arrays; the candidates of each scenario in groups of ``lanes``, scenario-major within
-    each block of candidates, so that ``prange``'s contiguous chunks get similar work."""
+    each block of candidates, so that ``prange``'s contiguous chunks get similar work.
+    """
     starts = range(0, n_candidates, lanes)
     g = [(s, c, min(lanes, n_candidates - c)) for c in starts for s in range(n_scenarios)]
     a = np.array(g, dtype=np.int64).reshape(-1, 3)
@@ -325,7 +341,8 @@ class EpisodeEngine:
 
     def evaluate(self, X, record: bool = False) -> BatchResult:
         """Run every candidate row of ``X`` (N, dim) on every scenario. ``record=True`` also returns
-        the full trajectories (memory N x M x steps: use it for a few candidates only)."""
+        the full trajectories (memory N x M x steps: use it for a few candidates only).
+        """
         P = self._pack(X)
         N, M = P.shape[0], len(self.scenarios)
         E = N * M
@@ -391,7 +408,8 @@ class EpisodeEngine:
 def make_fitness(controller: str = "nn_pipd", scenarios=TRAINING_SCENARIOS, bounds_file: str = "",
                  derivative_start: str = DEFAULT_DERIVATIVE_START):
     """``(fun, bounds)`` of the training cost of ``controller`` over its search box (parameter units),
-    for the optimizer comparison (``ros2 run cooa_study compare_optimizers``)."""
+    for the optimizer comparison (``ros2 run cooa_study compare_optimizers``).
+    """
     from nn_pid_controller.bounds import controller_search_space
 
     eng = EpisodeEngine(controller, list(scenarios), derivative_start=derivative_start)

@@ -23,8 +23,8 @@ from collections import OrderedDict
 
 import numpy as np
 
-from manipulator_sim.dynamics import ARM_VECTOR_SIZE, ArmParams
 from manipulator_common.parameters import Param, ParameterTable
+from manipulator_sim.dynamics import ARM_VECTOR_SIZE, ArmParams
 from manipulator_sim.scenarios import get_scenarios, load_scenarios
 from nn_pid_controller.controllers import DEFAULT_DERIVATIVE_START, DERIVATIVE_START, get_spec
 
@@ -119,7 +119,8 @@ class BatchEvaluator:
 
     def warm_up(self) -> None:
         """Compile (or load from numba's cache) the batch kernel now, before the first request, so a
-        tuner's first call does not wait for the compiler (and time out)."""
+        tuner's first call does not wait for the compiler (and time out).
+        """
         from manipulator_sim.scenarios import Scenario
 
         sc = Scenario(name="warm_up", initial_position=(0.0, -0.7, -1.0), duration=0.002)
@@ -208,7 +209,8 @@ class EpisodeServer(Node):
 
     def wait_idle(self, timeout: float = 10.0) -> bool:
         """Wait until no request is being evaluated (before destroying a server that an executor thread
-        may still be serving: its reply would land on a destroyed service)."""
+        may still be serving: its reply would land on a destroyed service).
+        """
         if self._busy.acquire(timeout=timeout):
             self._busy.release()
             return True

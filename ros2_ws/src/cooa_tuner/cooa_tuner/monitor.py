@@ -24,7 +24,8 @@ def monitor_update_lanes(k, xn, tau_cmd, ok, active, torque_limit, max_velocity,
     commands the plant got, ``ok``/``active`` (W,) the lanes whose new state is valid and that still
     count. Updates ``peaks`` (3, 3, W): [PEAK_VELOCITY | PEAK_TORQUE | AT_LIMIT, joint, lane] and
     ``first_over`` (3, W): per joint the first step (k + 1) whose |velocity| exceeds
-    ``max_velocity`` (:data:`NEVER` while none). Branch-free over the lanes."""
+    ``max_velocity`` (:data:`NEVER` while none). Branch-free over the lanes.
+    """
     step = float(k + 1)
     for j in range(3):
         for l in range(xn.shape[1]):
@@ -39,7 +40,8 @@ def monitor_update_lanes(k, xn, tau_cmd, ok, active, torque_limit, max_velocity,
 
 def first_limit(first_over):
     """``(limit_step, limit_joint)`` int arrays from per-joint first steps (..., 3): the first step
-    over the limit and its joint, -1 where none."""
+    over the limit and its joint, -1 where none.
+    """
     f = np.asarray(first_over)
     j = np.argmin(f, axis=-1)
     step = np.take_along_axis(f, j[..., None], axis=-1)[..., 0]
@@ -50,7 +52,8 @@ def first_limit(first_over):
 @njit(cache=True, error_model="numpy")
 def monitor_update(k, x_new, tau_cmd, torque_limit, max_velocity, peaks, first_over):
     """:func:`monitor_update_lanes` for one episode whose new state is valid: ``x_new`` (6,),
-    ``tau_cmd`` (3,), ``peaks`` (3, 3), ``first_over`` (3,), updated in place."""
+    ``tau_cmd`` (3,), ``peaks`` (3, 3), ``first_over`` (3,), updated in place.
+    """
     xl = np.empty((6, 1))
     tl = np.empty((3, 1))
     pl = np.empty((3, 3, 1))

@@ -1,5 +1,6 @@
 """CMA-ES as tune's second optimizer: budget, IPOP restarts, determinism, bit-identical resume,
-and tune's outputs and refusal of a changed configuration."""
+and tune's outputs and refusal of a changed configuration.
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
 """The batch engine: objective bookkeeping against hand-computed values, the closed loop against
-physical expectations, batching invariants, divergence and bad input."""
+physical expectations, batching invariants, divergence and bad input.
+"""
 import os
 import subprocess
 import sys
@@ -46,7 +47,8 @@ def test_zero_gains_on_the_reference_is_exact_feedforward():
     of the reference, so starting on it the arm leaves it only through the zero-order hold of the
     torque over each step. Nothing corrects that error (e'' = 0 is a double integrator), but it must be
     first order in h: halving the step halves it. A wrong sign or model in the feedback linearization
-    would give an error that does not shrink with h."""
+    would give an error that does not shrink with h.
+    """
     errs = []
     for dt in (1e-3, 5e-4):
         sc = short(["nominal"], 2.0)[0]
@@ -146,7 +148,8 @@ def test_compiled_kernel_equals_the_same_source_run_as_numpy(controller, tmp_pat
     """The numba kernel (lanes of 16 episodes) and the plain-NumPy run of the same step functions
     (NUMBA_DISABLE_JIT=1, vectorized over all episodes) give the same ITSE: the lane bookkeeping
     (grouping, padding, indexing) of the kernel is right. 3 candidates: one padded lane group per
-    scenario."""
+    scenario.
+    """
     from benchlib.bench_support import candidates
 
     eng = EpisodeEngine(controller, short(["train_ic1", "train_ic2"], 0.5))
@@ -171,7 +174,8 @@ def test_compiled_kernel_equals_the_same_source_run_as_numpy(controller, tmp_pat
 
 def test_lane_groups_cover_every_episode_once():
     """Hand-checked layout: 35 candidates x 2 scenarios in lanes of 16 -> candidates 0-15, 16-31,
-    32-34 for each scenario, 6 groups; with a width of 4 and 5 candidates: 4 + 1."""
+    32-34 for each scenario, 6 groups; with a width of 4 and 5 candidates: 4 + 1.
+    """
     s, f, c = lane_groups(35, 2, 16)
     assert list(zip(s, f, c)) == [(0, 0, 16), (1, 0, 16), (0, 16, 16), (1, 16, 16), (0, 32, 3), (1, 32, 3)]
     s, f, c = lane_groups(5, 1, 4)
@@ -187,7 +191,8 @@ def test_diverging_lanes_do_not_disturb_their_group():
     diverges early: every candidate's result equals its result alone in the batch (a diverged lane
     is masked and restarted, the padding never counts), the diverged ones cost +inf after fewer steps
     than the others. (The episodes end at the safety limit here, the first study's rule: the
-    masking is the same as for divergence.)"""
+    masking is the same as for divergence.)
+    """
     scs = short(["train_ic1", "train_ic2"], 1.0)
     for sc in scs:
         sc.safety_stop = True
@@ -212,7 +217,8 @@ def test_diverging_lanes_do_not_disturb_their_group():
 def test_engine_equals_the_single_episode_step_functions():
     """The lane kernel against a Python loop over the single-episode entry points the nodes call
     (control_step, objective_update, plant_step: lanes of one): equal to 1e-12 (the same code; the
-    graph-versus-engine test checks the same through ROS)."""
+    graph-versus-engine test checks the same through ROS).
+    """
     from manipulator_sim.dynamics import plant_step
     from nn_pid_controller.feedback import control_step
     from nn_pid_controller.gains import default_gains_path, load_gains
@@ -247,7 +253,8 @@ def test_the_lane_kernel_is_simd_code():
     """What the lane layout is for: the per-group kernel compiles to packed arithmetic (several
     doubles per instruction) and calls no libm function but the disturbance's one sin per step (a
     scalar call outside the lane loops). A math.sin/np.exp slipped into a step function, or arrays that
-    LLVM cannot prove apart, would leave scalar code here."""
+    LLVM cannot prove apart, would leave scalar code here.
+    """
     import re
 
     from numba import njit

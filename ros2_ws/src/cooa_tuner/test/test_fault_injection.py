@@ -32,7 +32,7 @@ pytestmark = pytest.mark.timeout(900)
 def tune_cmd(out, extra=()):
     return ["ros2", "run", "cooa_tuner", "tune", "--ros-args", "-p", "controller:=pid",
             "-p", f"population:={POP}", "-p", f"iterations:={ITERS}", "-p", "seed:=11",
-            "-p", f"output_dir:={out}", "-p", "record:=false", "-p", "server_wait:=10.0",
+            "-p", f"output_dir:={out}", "-p", "record:=false", "-p", "server_wait:=60.0",
             "-p", "call_timeout:=4.0", *extra]
 
 
@@ -97,7 +97,8 @@ def iterations_done(out) -> int:
 def test_sigkill_at_random_points_then_resume_equals_uninterrupted(reference, tmp_path):
     """Kill points: seeded random iterations of the run, each plus a seeded random fraction of an
     iteration (so a kill lands anywhere: in an evaluation, between the progress line and the
-    checkpoint, in the middle of the atomic checkpoint write)."""
+    checkpoint, in the middle of the atomic checkpoint write).
+    """
     rng = np.random.default_rng(20261216)
     targets = sorted(int(t) for t in rng.choice(np.arange(1, ITERS), size=min(KILLS, ITERS - 1), replace=False))
     out = tmp_path / "killed"
@@ -128,7 +129,8 @@ def test_sigkill_at_random_points_then_resume_equals_uninterrupted(reference, tm
 
 def test_sigkill_of_one_of_two_servers_mid_run_gives_the_one_server_result(server, reference, tmp_path):
     """The long-lived module server plus a second one; the second is killed after a few iterations:
-    its share times out (call_timeout) and moves to the survivor; the result is the reference's."""
+    its share times out (call_timeout) and moves to the survivor; the result is the reference's.
+    """
     name = f"episode_server_victim_{os.getpid()}"
     victim, vf = start_server(name, tmp_path / "victim.log")
     try:
@@ -237,8 +239,7 @@ def test_server_in_another_network_namespace(server, reference, netns, tmp_path)
     try:
         wait_for_line(log, "serving", srv)
         out = tmp_path / "remote"
-        p = subprocess.run(tune_cmd(out, ["-p", "server_wait:=30.0"]), capture_output=True, text=True,
-                           timeout=300, env=env_here)
+        p = subprocess.run(tune_cmd(out), capture_output=True, text=True, timeout=300, env=env_here)
         text = p.stdout + p.stderr
         assert p.returncode == 0, text[-3000:]
         assert name in text and "in-process" not in text, text[-3000:]

@@ -1,6 +1,7 @@
 """The ROS graph is the ground truth: an episode through the real plant node (lockstep) and the real
 controller node gives the batch engine's numbers. One short episode per controller that crosses the
-start of the disturbance window, with the plant's link-3 mass changed and an initial offset."""
+start of the disturbance window, with the plant's link-3 mass changed and an initial offset.
+"""
 import json
 import subprocess
 
@@ -62,7 +63,8 @@ def test_graph_itse_equals_engine(controller, scenarios_file, tmp_path):
 @pytest.mark.parametrize("controller", ["nn_pipd", "pid"])
 def test_the_loop_model_runs_alike_in_the_graph_and_the_engine(controller, scenarios_file, tmp_path):
     """A command delay, late answers and jittered stamps (manipulator_sim.loop) played by the
-    lockstep plant give the engine's numbers; the same scenario without them gives others."""
+    lockstep plant give the engine's numbers; the same scenario without them gives others.
+    """
     from nn_pid_controller.gains import default_gains_path
 
     gains = str(default_gains_path(controller))
@@ -93,7 +95,8 @@ scenarios:
 def test_graph_runs_the_scenarios_own_trajectory(tmp_path):
     """A scenarios file with other paths: the graph backend hands each scenario's trajectory to the
     controller node, so both backends compare the same reference (the first round's graph backend
-    silently used the default path here)."""
+    silently used the default path here).
+    """
     from nn_pid_controller.gains import default_gains_path
 
     f = tmp_path / "paths.yaml"
@@ -117,7 +120,8 @@ def test_graph_runs_the_scenarios_own_trajectory(tmp_path):
 
 def test_graph_reports_divergence_like_the_engine(tmp_path):
     """Negated PID gains (positive feedback on e'' = -V) diverge: the graph backend reports
-    diverged with the engine's step count, promptly (the plant ends the episode), not a timeout."""
+    diverged with the engine's step count, promptly (the plant ends the episode), not a timeout.
+    """
     import time
 
     from nn_pid_controller.gains import default_gains_path, load_gains, save_gains
@@ -142,5 +146,6 @@ def test_graph_reports_divergence_like_the_engine(tmp_path):
     assert g_["steps"] == e["steps"] < 10000
     assert g_["cost"] is None and e["cost"] is None
     assert g_["itse"] == pytest.approx(e["itse"], rel=1e-9)
-    # the plant ends the episode at the divergence: start-up plus the steps, never the 110 s timeout
-    assert wall < 30.0, f"graph backend took {wall:.1f} s for a diverging episode"
+    # the plant ends the episode at the divergence: start-up plus the steps (start-up alone can take
+    # tens of seconds on a loaded machine), never the 110 s timeout
+    assert wall < 60.0, f"graph backend took {wall:.1f} s for a diverging episode"

@@ -1,6 +1,7 @@
 """The controller registry is the one place a controller is defined: a throw-away fifth controller
 (a P law) registered there alone runs through the batch engine, a gains file and the node's core,
-and the kernel dispatch refuses an id it does not know (NaN, never another controller)."""
+and the kernel dispatch refuses an id it does not know (NaN, never another controller).
+"""
 
 from __future__ import annotations
 
@@ -36,7 +37,8 @@ def p_only():
 
 def reference_itse(kp, scenario):
     """The P law's closed loop written out here: e'' = -kp e with the computed torque on the
-    nominal model (equal to the plant), the plant's own step, ITSE = sum t e^2 h."""
+    nominal model (equal to the plant), the plant's own step, ITSE = sum t e^2 h.
+    """
     arm = ArmParams().as_array()
     h, n = scenario.dt, scenario.n_steps
     q, qd, qdd = scenario.trajectory.sample(n, h)

@@ -1,5 +1,6 @@
 """`tune` and `episode_server` through real ROS processes: kill and resume, several servers, bad
-requests. Uses the ROS_DOMAIN_ID of the test session (the Makefile gives each session its own)."""
+requests. Uses the ROS_DOMAIN_ID of the test session (the Makefile gives each session its own).
+"""
 import json
 import os
 import signal
@@ -90,10 +91,12 @@ def test_two_servers_give_the_same_result(reference_run, tmp_path):
                for i in range(2)]
     try:
         out = tmp_path / "two"
-        p = run_ok(tune_cmd(out, ["-p", "server_wait:=20.0"]))
+        # both servers before the first batch: discovery sees servers started together one after
+        # the other, later still on a loaded machine
+        p = run_ok(tune_cmd(out, ["-p", "min_servers:=2", "-p", "server_wait:=60.0"]))
         log = p.stdout + p.stderr
         assert "in-process" not in log
-        assert log.count("episode_server_test_") >= 2   # both servers listed
+        assert log.count("episode_server_test_") >= 2, log[-3000:]   # both servers listed
         res = json.loads((out / "result.json").read_text())
         assert res["best_cost"] == ref["best_cost"] and res["x"] == ref["x"]
     finally:
@@ -108,15 +111,19 @@ def test_two_servers_give_the_same_result(reference_run, tmp_path):
 
 def test_a_killed_server_is_detected_and_its_work_moves(reference_run, tmp_path):
     """SIGKILL leaves a server visible in DDS discovery until its lease expires: tune must notice that
-    it does not answer, give its share to a live server, and still get the reference result."""
+    it does not answer, give its share to a live server, and still get the reference result.
+    """
     _, ref, _ = reference_run
     name = f"episode_server_doomed_{os.getpid()}"
     srv = subprocess.Popen(["ros2", "run", "cooa_tuner", "episode_server", "--ros-args", "-r", f"__node:={name}"],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
     try:
+        seen = []
         for line in srv.stdout:             # wait until it serves, then kill it without a goodbye
+            seen.append(line)
             if "serving" in line:
                 break
+        assert "serving" in "".join(seen[-1:]), "".join(seen)[-3000:]
         os.killpg(srv.pid, signal.SIGKILL)
         srv.wait()
         out = tmp_path / "failover"
@@ -170,7 +177,7 @@ def test_episode_service_refuses_bad_requests():
         ex.add_node(server)
         ex.add_node(client_node)
         cli = client_node.create_client(EvaluateBatch, server.service_name)
-        assert cli.wait_for_service(10.0)
+        assert cli.wait_for_service(60.0), f"{server.service_name} not available"
 
         def call(controller, n, params, scenarios, **extra):
             extra.setdefault("rho", float("nan"))
@@ -178,6 +185,7 @@ def test_episode_service_refuses_bad_requests():
                                         scenarios=scenarios, **extra)
             fut = cli.call_async(req)
             ex.spin_until_future_complete(fut, timeout_sec=60)
+            assert fut.done(), f"no reply to {req}"
             return fut.result()
 
         good = [400.0, 100.0, 40.0, 20.0] * 3
@@ -215,7 +223,8 @@ def test_signal_ends_tune_promptly_and_keeps_the_checkpoint(tmp_path, sig):
     deadline = time.monotonic() + 180
     try:
         while not (hist.exists() and len(hist.read_text().splitlines()) > 3):
-            assert time.monotonic() < deadline and proc.poll() is None
+            assert proc.poll() is None, f"tune ended with {proc.returncode}:\n{proc.stdout.read()[-3000:]}"
+            assert time.monotonic() < deadline, "tune did not get to its 4th iteration in 180 s"
             time.sleep(0.05)
         proc.send_signal(sig)
         rc = proc.wait(20)          # must end well before the service timeout

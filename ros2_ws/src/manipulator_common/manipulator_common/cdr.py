@@ -114,7 +114,8 @@ def _wire(w: _Writer) -> Wire:
 def joint_state_wire(names: tuple, sizes: tuple = (3, 3, 3), frame_id: str = "") -> Wire:
     """``sensor_msgs/msg/JointState`` with ``names`` and ``sizes`` = the numbers of positions,
     velocities and efforts: fields ``sec``, ``nanosec`` and those of ``position``, ``velocity``,
-    ``effort`` that are not empty."""
+    ``effort`` that are not empty.
+    """
     w = _Writer()
     w.u32(0, "sec", "<i")
     w.u32(0, "nanosec")

@@ -173,7 +173,8 @@ def shielded():
 
 def guarded(node, fn: Callable) -> Callable:
     """``fn`` as a callback of ``node``: a :class:`Shutdown` inside it ends the run (no traceback),
-    and an error raised once the node's context is gone (teardown) is dropped."""
+    and an error raised once the node's context is gone (teardown) is dropped.
+    """
 
     @functools.wraps(fn)
     def callback(*args):
@@ -303,7 +304,8 @@ def run_main(main: Callable, *, prog: str, args=None) -> int:
 
     The program looks at :data:`STOP` (``STOP.check()``) between its steps; a :class:`Shutdown`
     unwinds it through its ``finally`` blocks and ``with`` statements, which close its outputs,
-    and the exit code is 0."""
+    and the exit code is 0.
+    """
     stop = install()
     try:
         stop.check()

@@ -11,10 +11,13 @@ import time
 import pytest
 
 PROGRAM = textwrap.dedent("""
-    import sys, time
+    import sys, threading, time
     from manipulator_common.runtime import STOP, run_main, shielded, on_forced_exit
     mode = sys.argv[1]
     def main(_):
+        if mode == "stuck":   # says when the first request was taken (the main loop never looks)
+            threading.Thread(target=lambda: STOP.wait() and print("REQUESTED", flush=True),
+                             daemon=True).start()
         print("READY", flush=True)
         if mode == "cooperative":          # looks at the stop request between steps
             try:
@@ -71,7 +74,8 @@ def test_a_program_that_never_looks_is_ended_by_the_forced_exit(tmp_path):
 def test_a_second_signal_exits_at_once(tmp_path):
     p = start(tmp_path, "stuck")
     p.send_signal(signal.SIGINT)
-    time.sleep(0.3)
+    # the second signal only once the first has been handled (two pending SIGINTs are one)
+    assert p.stdout.readline().strip() == "REQUESTED"
     t0 = time.monotonic()
     p.send_signal(signal.SIGINT)
     p.communicate(timeout=10)

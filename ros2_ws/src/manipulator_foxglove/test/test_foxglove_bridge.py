@@ -36,6 +36,9 @@ from manipulator_foxglove.timebase import clock_ns_from_cdr
 from manipulator_sim import topics
 
 SUBPROTOCOL = "foxglove.sdk.v1"
+#: The limit of every wait on the bridge or the graph (start-up, discovery, delivery): generous for
+#: a loaded machine; the waits end as soon as the behaviour shows.
+WAIT_S = 60.0
 OP_MESSAGE_DATA, OP_TIME = 1, 2
 
 
@@ -241,7 +244,7 @@ def start_bridge(log_dir, name="bridge", **params):
     for k, v in params.items():
         args += ["-p", f"{k}:={v}"]
     p = Proc(log_dir, name, args)
-    end = time.monotonic() + 30
+    end = time.monotonic() + WAIT_S
     while time.monotonic() < end:
         m = re.search(r"Foxglove WebSocket server on ws://127\.0\.0\.1:(\d+)", p.text())
         if m:
@@ -262,7 +265,7 @@ class FoxgloveClient:
         from websockets.sync.client import connect
 
         self.ws = connect(f"ws://127.0.0.1:{port}", subprotocols=[subprotocol], proxy=None,
-                          max_size=None, open_timeout=10, legacy=True)
+                          max_size=None, open_timeout=WAIT_S, legacy=True)
         self.server_info = None
         self.channels = {}          # topic -> advertised channel (dict)
         self.messages = {}          # subscription id -> [(log_time, payload, wall time)]
@@ -414,11 +417,11 @@ def test_server_info_and_advertised_channels(graph):
     c = FoxgloveClient(graph["bridge"].port)
     try:
         assert c.ws.subprotocol == SUBPROTOCOL
-        assert c.until(lambda: c.server_info is not None, 10)
+        assert c.until(lambda: c.server_info is not None, WAIT_S)
         assert "time" in c.server_info["capabilities"]
         assert c.server_info["name"] == "manipulator_sim"
         expected = set(DEFAULT_TOPICS)
-        assert c.until(lambda: expected <= set(c.channels), 10), sorted(c.channels)
+        assert c.until(lambda: expected <= set(c.channels), WAIT_S), sorted(c.channels)
         for t in expected:
             ch = c.channels[t]
             assert ch["schemaName"] == topics.TYPES[t]
@@ -445,7 +448,7 @@ def test_joint_states_through_the_bridge(graph):
 
     c = FoxgloveClient(graph["bridge"].port)
     try:
-        assert c.until(lambda: topics.JOINT_STATES in c.channels, 10)
+        assert c.until(lambda: topics.JOINT_STATES in c.channels, WAIT_S)
         decode = decoder_from_advertisement(c.channels[topics.JOINT_STATES])
         c.subscribe(topics.JOINT_STATES)
         # the controller may need a while the first time (numba compiles its kernels)
@@ -486,7 +489,7 @@ def test_joint_states_through_the_bridge(graph):
         assert np.all(np.diff(logs) >= 0)
         assert logs.max() < 10 ** 13 and np.all(np.abs(logs - stamps[5:]) <= 50_000_000)
         # server time: broadcast from /clock, simulated time too
-        assert c.until(lambda: c.times and c.times[-1] < 10 ** 13, 5)
+        assert c.until(lambda: c.times and c.times[-1] < 10 ** 13, WAIT_S)
         # throttled to max_rate_hz (50) per topic, over wall time
         wall = got[-1][3] - got[0][3]
         assert (len(got) - 1) / wall <= 50 * 1.15 + 2, f"{len(got)} messages in {wall:.2f} s"
@@ -539,25 +542,36 @@ class _RosProbe:
         self.ctx.try_shutdown()
 
 
+def _pump(clients) -> bool:
+    """Let the clients handle what the bridge sent them (a subscribe refused by the SDK's advertise
+    race is sent again); False, for use inside a predicate.
+    """
+    for c in clients:
+        c.poll(0.01)
+    return False
+
+
 def test_client_count_is_reported(graph):
     probe = _RosProbe()
     clients = []
     try:
-        assert probe.until(lambda: probe.counts and probe.counts[-1] == 0, 15), probe.counts
+        assert probe.until(lambda: probe.counts and probe.counts[-1] == 0, WAIT_S), probe.counts
         clients = [FoxgloveClient(graph["bridge"].port) for _ in range(2)]
         for c in clients:   # counted: clients that subscribe to a channel (the SDK's callbacks)
-            assert c.until(lambda: topics.PLANT_TIMING in c.channels, 10)
+            assert c.until(lambda: topics.PLANT_TIMING in c.channels, WAIT_S)
             c.subscribe(topics.PLANT_TIMING)
             c.poll(0.3)     # a subscribe refused by the SDK's advertise race is sent again
-        assert probe.until(lambda: probe.counts[-1] == 2, 10), probe.counts
-        assert probe.until(lambda: probe.diags and probe.diags[-1]["clients"] == "2", 5)
+        assert probe.until(lambda: _pump(clients) or probe.counts[-1] == 2, WAIT_S), probe.counts
+        assert probe.until(lambda: _pump(clients) or (probe.diags
+                                                      and probe.diags[-1]["clients"] == "2"),
+                           WAIT_S)
         d = probe.diags[-1]
         assert d["url"] == f"ws://127.0.0.1:{graph['bridge'].port}"
         assert d["subprotocol"] == SUBPROTOCOL
         clients.pop().close()
-        assert probe.until(lambda: probe.counts[-1] == 1, 10), probe.counts
+        assert probe.until(lambda: probe.counts[-1] == 1, WAIT_S), probe.counts
         clients.pop().close()
-        assert probe.until(lambda: probe.counts[-1] == 0, 10), probe.counts
+        assert probe.until(lambda: probe.counts[-1] == 0, WAIT_S), probe.counts
         assert re.search(r"2 clients connected to ws://127\.0\.0\.1:\d+", graph["bridge"].text())
     finally:
         for c in clients:
@@ -581,10 +595,10 @@ def test_robot_description_reaches_every_client_once_published(graph):
         for _ in range(2):   # one after the other: the second subscribes after the first got it
             c = FoxgloveClient(graph["bridge"].port)
             clients.append(c)
-            assert c.until(lambda: topics.ROBOT_DESCRIPTION in c.channels, 10)
+            assert c.until(lambda: topics.ROBOT_DESCRIPTION in c.channels, WAIT_S)
             decode = decoder_from_advertisement(c.channels[topics.ROBOT_DESCRIPTION])
             c.subscribe(topics.ROBOT_DESCRIPTION)
-            assert c.until(lambda: len(c.received(topics.ROBOT_DESCRIPTION)) >= 1, 15), \
+            assert c.until(lambda: len(c.received(topics.ROBOT_DESCRIPTION)) >= 1, WAIT_S), \
                 graph["bridge"].text()[-1500:]
             assert decode(c.received(topics.ROBOT_DESCRIPTION)[0][1]).data == urdf.urdf_xml()
         probe.node.destroy_publisher(pub)
@@ -598,7 +612,7 @@ def test_bad_client_frames_leave_the_bridge_running(graph):
     port = graph["bridge"].port
     good = FoxgloveClient(port)
     try:
-        assert good.until(lambda: topics.JOINT_STATES in good.channels, 10)
+        assert good.until(lambda: topics.JOINT_STATES in good.channels, WAIT_S)
         good.subscribe(topics.JOINT_STATES)
         assert good.until(lambda: len(good.received(topics.JOINT_STATES)) >= 5, 120)
         bad = FoxgloveClient(port)
@@ -616,7 +630,7 @@ def test_bad_client_frames_leave_the_bridge_running(graph):
         for f in frames:
             bad.ws.send(f)
         t0 = time.monotonic()
-        assert bad.until(lambda: len(bad.status) >= 3, 5), \
+        assert bad.until(lambda: len(bad.status) >= 3, WAIT_S), \
             "the server answers bad frames with status messages"
         bad.close()
         print(f"bad frames answered and closed in {time.monotonic() - t0:.2f} s")
@@ -627,7 +641,7 @@ def test_bad_client_frames_leave_the_bridge_running(graph):
                 s.recv(1024)
             except OSError:
                 pass
-        with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
+        with socket.create_connection(("127.0.0.1", port), timeout=WAIT_S) as s:
             s.sendall(b"GET / HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
                       b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
                       b"Sec-WebSocket-Version: 13\r\n"
@@ -636,10 +650,10 @@ def test_bad_client_frames_leave_the_bridge_running(graph):
         assert graph["bridge"].alive()
         # the good client still receives new states, and a new client is served
         n = len(good.received(topics.JOINT_STATES))
-        assert good.until(lambda: len(good.received(topics.JOINT_STATES)) >= n + 10, 30)
+        assert good.until(lambda: len(good.received(topics.JOINT_STATES)) >= n + 10, WAIT_S)
         fresh = FoxgloveClient(port)
         assert fresh.until(lambda: fresh.server_info is not None
-                           and topics.JOINT_STATES in fresh.channels, 10)
+                           and topics.JOINT_STATES in fresh.channels, WAIT_S)
         fresh.close()
     finally:
         good.close()
@@ -649,7 +663,7 @@ def test_bad_client_frames_leave_the_bridge_running(graph):
 def test_bridge_exits_cleanly_on_sigterm(graph):
     c = FoxgloveClient(graph["bridge"].port)         # with a client connected and subscribed
     try:
-        assert c.until(lambda: topics.JOINT_STATES in c.channels, 10)
+        assert c.until(lambda: topics.JOINT_STATES in c.channels, WAIT_S)
         c.subscribe(topics.JOINT_STATES)
         c.poll(0.5)
         rc, dt = graph["bridge"].stop(signal.SIGTERM)
@@ -668,7 +682,7 @@ def test_invalid_parameter_and_busy_port_exit_2_with_one_line(tmp_path):
     _env()
     p = Proc(tmp_path, "bad", ["manipulator_foxglove", "foxglove_bridge", "--ros-args", "-p",
                                "max_rate_hz:=-5.0"])
-    assert p.proc.wait(30) == 2
+    assert p.proc.wait(WAIT_S) == 2
     err = p.err.read_text()
     assert "max_rate_hz" in err and "Traceback" not in err
     p.stop()
@@ -678,7 +692,7 @@ def test_invalid_parameter_and_busy_port_exit_2_with_one_line(tmp_path):
     try:
         p = Proc(tmp_path, "busy", ["manipulator_foxglove", "foxglove_bridge", "--ros-args", "-p",
                                     f"port:={busy.getsockname()[1]}"])
-        assert p.proc.wait(30) == 2
+        assert p.proc.wait(WAIT_S) == 2
         err = p.err.read_text()
         assert "cannot start the WebSocket server" in err and "Traceback" not in err
         assert len([line for line in err.splitlines() if "error" in line]) == 1
@@ -716,11 +730,11 @@ def test_replay_of_a_headless_recording_reaches_a_client(tmp_path):
     try:
         replay = Proc(tmp_path, "replay", ["manipulator_recording", "replay", str(path), "--loop"])
         c = FoxgloveClient(bridge.port)
-        assert c.until(lambda: js_topic in c.channels, 30), \
+        assert c.until(lambda: js_topic in c.channels, WAIT_S), \
             (sorted(c.channels), replay.text()[-1000:])
         assert c.channels[js_topic]["schemaName"] == "sensor_msgs/msg/JointState"
         c.subscribe(js_topic)
-        assert c.until(lambda: len(c.received(js_topic)) >= 40, 30), \
+        assert c.until(lambda: len(c.received(js_topic)) >= 40, WAIT_S), \
             (c.status, bridge.text()[-2000:])
         print(f"channels subscribed again after the SDK's advertise race: {c.resubscribed}")
         decode = decoder_from_advertisement(c.channels[js_topic])
@@ -738,9 +752,9 @@ def test_replay_of_a_headless_recording_reaches_a_client(tmp_path):
         # the data's
         assert all(0 <= lt < 10 * 10 ** 9 for lt in log_times[3:]), log_times[:10]
         # server time: the wall clock before the replay started, then the replay's /clock
-        assert c.until(lambda: c.times and c.times[-1] < 10 * 10 ** 9, 5), c.times[-5:]
+        assert c.until(lambda: c.times and c.times[-1] < 10 * 10 ** 9, WAIT_S), c.times[-5:]
         # the markers replay draws for the recorded joint states are bridged too
-        assert c.until(lambda: f"{prefix}/arm_markers" in c.channels, 10), sorted(c.channels)
+        assert c.until(lambda: f"{prefix}/arm_markers" in c.channels, WAIT_S), sorted(c.channels)
     finally:
         if c is not None:
             c.close()

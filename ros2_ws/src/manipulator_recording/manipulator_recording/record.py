@@ -134,7 +134,8 @@ class TopicStats:
     @property
     def lost(self) -> int:
         """Messages known lost: failed writes plus the transport losses (sequence gaps and message_lost
-        events see the same losses from two sides: the larger count)."""
+        events see the same losses from two sides: the larger count).
+        """
         return self.write_failed + max(self.sequence_gaps, self.dds_lost)
 
     def line(self, topic: str) -> str:
@@ -258,7 +259,8 @@ class RecorderNode(Node):
 
     def _drain(self, topic: str, limit: Optional[int] = None) -> int:
         """Take what else is queued on the subscription now (one executor wake-up per burst instead of
-        per message: rclpy's executor costs ~100 us per callback). Returns the messages taken."""
+        per message: rclpy's executor costs ~100 us per callback). Returns the messages taken.
+        """
         sub = self.subs.get(topic)
         handle = getattr(sub, "handle", None)
         if handle is None:

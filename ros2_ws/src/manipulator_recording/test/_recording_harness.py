@@ -12,6 +12,9 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[4]
 ROS2 = shutil.which("ros2") or str(REPO / "tools" / "bin" / "ros2")
 TAG = f"rec{os.getpid()}"
+#: The limit of every wait on another process (start-up, discovery, delivery): generous for a
+#: loaded machine; the waits end as soon as the behaviour shows.
+WAIT_S = 60.0
 
 
 def cmd(exe, *args):
@@ -50,7 +53,12 @@ class Ros:
         self.nodes.append(n)
         return n
 
-    def spin(self, seconds=0.0, until=None, timeout=30.0):
+    def expect(self, until, what, timeout=WAIT_S):
+        """Spin until ``until()`` is true; AssertionError saying ``what`` after ``timeout`` s."""
+        self.spin(until=until, timeout=timeout)
+        assert until(), f"{what}: not within {timeout:g} s"
+
+    def spin(self, seconds=0.0, until=None, timeout=WAIT_S):
         t0 = time.monotonic()
         while True:
             self.executor.spin_once(timeout_sec=0.005)

@@ -177,7 +177,7 @@ def test_dds_payload_equals_ours(tmp_path):
         ex.add_node(node)
         t0 = time.monotonic()
         while (pj.get_subscription_count() == 0
-               or pf.get_subscription_count() == 0) and time.monotonic() - t0 < 10:
+               or pf.get_subscription_count() == 0) and time.monotonic() - t0 < 60:
             ex.spin_once(timeout_sec=0.05)
         js = JointState()
         js.header.stamp.sec, js.header.stamp.nanosec = 3, 4
@@ -185,7 +185,7 @@ def test_dds_payload_equals_ours(tmp_path):
         js.position, js.velocity, js.effort = [1.0, 2.0, 3.0], [4.0, 5.0, 6.0], [7.0, 8.0, 9.0]
         fa = Float64MultiArray(data=[1.5, -2.5, 3.5])
         t0 = time.monotonic()
-        while len(got) < 2 and time.monotonic() - t0 < 10:
+        while len(got) < 2 and time.monotonic() - t0 < 60:
             pj.publish(js)
             pf.publish(fa)
             ex.spin_once(timeout_sec=0.1)

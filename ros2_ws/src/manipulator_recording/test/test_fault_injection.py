@@ -9,9 +9,11 @@ CI: one round of 5 recorders killed at 5 points over ~3 s. Longer (a benchmark r
 ``RECORDING_FAULT_SEED`` picks the points.
 """
 import os
+import queue
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 import warnings
 from pathlib import Path
@@ -32,7 +34,8 @@ TOPIC = f"/{H.TAG}/fault"
 FLUSH_S = 0.25
 
 # the publisher: message i = a JointState stamped i ns whose values are a
-# function of i, sent as raw bytes
+# function of i, sent as raw bytes; it says how many subscriptions it has matched whenever that
+# changes
 PUBLISHER = textwrap.dedent("""
     import sys, time
     import numpy as np
@@ -47,12 +50,31 @@ PUBLISHER = textwrap.dedent("""
     print("READY", flush=True)
     t0 = time.perf_counter()
     i = 0
+    matched = 0
     while rclpy.ok():
         i += 1
         while time.perf_counter() < t0 + i * 1e-3:
             pass
         pub.publish(message(i))
+        if i % 50 == 0 and pub.get_subscription_count() != matched:
+            matched = pub.get_subscription_count()
+            print(f"MATCHED {matched}", flush=True)
 """)
+
+
+def _lines(stream) -> queue.Queue:
+    """The lines of ``stream`` as they come (a reader thread)."""
+    q = queue.Queue()
+
+    def read():
+        try:
+            for line in stream:
+                q.put(line)
+        except (OSError, ValueError):   # closed when the process is stopped
+            pass
+
+    threading.Thread(target=read, daemon=True).start()
+    return q
 
 MESSAGES = textwrap.dedent("""
     import numpy as np
@@ -116,6 +138,7 @@ def test_sigkill_record_at_random_points(tmp_path, round_):
     recs = []
     try:
         assert pub.stdout.readline().strip() == "READY", pub.stderr.read()
+        pub_lines = _lines(pub.stdout)
         for k in range(KILLS):
             out = tmp_path / f"kill{k}.mcap"
             recs.append((out, subprocess.Popen(
@@ -126,10 +149,21 @@ def test_sigkill_record_at_random_points(tmp_path, round_):
         for out, proc in recs:    # every recorder subscribed
             line = ""
             t0 = time.monotonic()
-            while "subscribed to" not in line and time.monotonic() - t0 < 60:
+            while "subscribed to" not in line and time.monotonic() - t0 < H.WAIT_S:
                 line = proc.stdout.readline()
                 assert line or proc.poll() is None, proc.stderr.read()
             assert "subscribed to" in line
+        # ... and the publisher has matched every recorder: the messages reach them from now on
+        matched, end = 0, time.monotonic() + H.WAIT_S
+        while matched < KILLS:
+            left = end - time.monotonic()
+            assert left > 0 and pub.poll() is None, f"the publisher matched {matched} of {KILLS}"
+            try:
+                line = pub_lines.get(timeout=min(left, 1.0))
+            except queue.Empty:
+                continue
+            if line.startswith("MATCHED "):
+                matched = int(line.split()[1])
         t_start = time.monotonic()
         kill_wall = []
         for (out, proc), after in zip(recs, kill_after):

@@ -43,7 +43,10 @@ def _js(i, stamp_ns):
 
 
 def _record_topic(ros, tmp_out, topic, n, hz, sig, extra=(), preexec_fn=None):
-    """Start the recorder, publish n JointStates at hz once it subscribed, stop it with sig."""
+    """Start the recorder, publish n JointStates at hz once it subscribed, stop it with sig once it
+    has every one of them.
+    """
+    from rclpy.duration import Duration
     from rclpy.qos import QoSProfile
     from sensor_msgs.msg import JointState
 
@@ -53,8 +56,7 @@ def _record_topic(ros, tmp_out, topic, n, hz, sig, extra=(), preexec_fn=None):
                            stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True, preexec_fn=preexec_fn)
     try:
-        ros.spin(until=lambda: pub.get_subscription_count() > 0
-                 or rec.poll() is not None, timeout=30)
+        ros.spin(until=lambda: pub.get_subscription_count() > 0 or rec.poll() is not None)
         assert rec.poll() is None and pub.get_subscription_count() > 0, "recorder never subscribed"
         ros.spin(0.3)
         sent = []
@@ -65,7 +67,9 @@ def _record_topic(ros, tmp_out, topic, n, hz, sig, extra=(), preexec_fn=None):
             stamp = time.time_ns()
             pub.publish(_js(i, stamp))
             sent.append((i, stamp))
-        ros.spin(0.5)
+        # every message delivered to the recorder (reliable: acknowledged by its reader), which
+        # takes the rest of its queue when it stops
+        assert pub.wait_for_all_acked(Duration(seconds=H.WAIT_S)), "the recorder did not get them all"
         rec.send_signal(sig)
         out, err = rec.communicate(timeout=20)
     finally:
@@ -99,14 +103,20 @@ def _subscribe(ros, name, topic, clock=True, markers_topic=None):
     return node, got
 
 
-def _replay(ros, *args, timeout=40, during=None):
-    proc = subprocess.Popen(H.cmd("replay", *args, "--wait-for-subscribers", 10),
+def _replay(ros, *args, timeout=120, during=None, received=None):
+    """Replay once the subscribers matched; after it ended, spin until ``received()`` (everything
+    it published has arrived) or 0.5 s without it.
+    """
+    proc = subprocess.Popen(H.cmd("replay", *args, "--wait-for-subscribers", H.WAIT_S),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         if during is not None:
             during(proc)
         ros.spin(until=lambda: proc.poll() is not None, timeout=timeout)
-        ros.spin(0.5)
+        if received is None:
+            ros.spin(0.5)
+        else:
+            ros.spin(until=received)
         out, err = proc.communicate(timeout=10)
     finally:
         H.stop(proc)
@@ -149,7 +159,8 @@ def test_record_sigint_then_replay_rate_10(ros, tmp_path):
     assert "reliability: reliable" in ch.metadata["offered_qos_profiles"]
 
     node, got = _subscribe(ros, f"{TAG}_sub_live", topic)
-    rc, rout, rerr = _replay(ros, out, "--rate", 10)
+    rc, rout, rerr = _replay(ros, out, "--rate", 10,
+                             received=lambda: len(got["js"]) >= n and logs[-1] in got["clock"])
     assert rc == 0, rerr
     assert [int(m.position[0]) for _, m in got["js"]] == list(range(n))
     span = got["js"][-1][0] - got["js"][0][0]
@@ -283,7 +294,9 @@ def test_replay_headless_episode_clock_and_markers(ros, tmp_path):
         mr.write_episode(rec, prefix, t=t, q=q, qd=q, tau=q, q_ref=q, qd_ref=q, qdd_ref=q)
     node, got = _subscribe(ros, f"{TAG}_sub_ep", f"{prefix}/joint_states",
                            markers_topic=f"{prefix}/arm_markers")
-    rc, out, err = _replay(ros, path, "--rate", 10, "--topics", f"{prefix}/joint_states")
+    rc, out, err = _replay(ros, path, "--rate", 10, "--topics", f"{prefix}/joint_states",
+                           received=lambda: (len(got["js"]) >= n and got["markers"]
+                                             and round(t[-1] * 1e9) in got["clock"]))
     assert rc == 0, err
     assert len(got["js"]) == n
     np.testing.assert_array_equal(np.array([m.position for _, m in got["js"]]), q)
@@ -304,9 +317,13 @@ def test_replay_headless_episode_clock_and_markers(ros, tmp_path):
 def test_replay_offers_the_recorded_qos(ros, tmp_path):
     """A latched (transient local, depth 1) topic and a best-effort one keep their QoS on replay;
     the latched message reaches a subscriber that joins after it was published.
+
+    The best-effort topic goes on for 10 minutes of log time (20 Hz), so the replay and its
+    publishers stay up while the test looks -- however long discovery takes -- until SIGINT ends
+    it, and a message on it shows that the latched one (log time 0) has been published.
     """
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    from std_msgs.msg import String
+    from std_msgs.msg import Float64MultiArray, String
 
     latched = f"/{TAG}/latched"
     fast = f"/{TAG}/fast"
@@ -318,10 +335,15 @@ def test_replay_offers_the_recorded_qos(ros, tmp_path):
         rec.add_topic(fast, "std_msgs/msg/Float64MultiArray",
                       qos_profiles=[{**mr.DEFAULT_QOS, "reliability": "best_effort"}])
         rec.write(latched, String(data="<robot/>"), 0)
-        for i in range(1, 40):
+        for i in range(1, 12_000):
             rec.write(fast, mr.encode_float64_array([i]), i * 50_000_000)
     node = ros.node(f"{TAG}_qos")
     seen = {}
+    fast_got = []
+
+    def alive(proc):
+        assert proc.poll() is None, f"replay ended early ({proc.returncode}): {proc.stderr.read()}"
+        return False
 
     def check(proc):
         def found():
@@ -329,17 +351,22 @@ def test_replay_offers_the_recorded_qos(ros, tmp_path):
                 for info in node.get_publishers_info_by_topic(t):
                     if info.node_name == "mcap_replay":
                         seen[t] = info.qos_profile
-            return len(seen) == 2 or proc.poll() is not None
-        ros.spin(until=found, timeout=20)
-        # a late subscriber still gets the latched message
+            return len(seen) == 2 or alive(proc)
+        ros.expect(found, "the replay's two publishers not discovered")
+        # the latched message (log time 0) is published before the fast ones: once one of them
+        # arrived, a subscriber that joins now is a late one
+        node.create_subscription(Float64MultiArray, fast, fast_got.append,
+                                 QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+        ros.expect(lambda: fast_got or alive(proc), "no message on the best-effort topic")
         node.create_subscription(String, latched, lambda m: seen.setdefault("late", m.data),
                                  QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        ros.spin(until=lambda: "late" in seen or proc.poll() is not None, timeout=20)
+        ros.expect(lambda: "late" in seen or alive(proc), "the late subscriber got nothing")
 
     proc = subprocess.Popen(H.cmd("replay", path, "--no-clock", "--delay", 1.0),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         check(proc)
+        proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=30)
     finally:
         H.stop(proc)
@@ -439,7 +466,7 @@ def test_signal_ends_cleanly(tmp_path, exe, sig):
     try:
         line = ""
         t0 = time.monotonic()
-        while ready not in line and time.monotonic() - t0 < 30:
+        while ready not in line and time.monotonic() - t0 < H.WAIT_S:
             line = proc.stdout.readline()
             if not line and proc.poll() is not None:
                 break

@@ -665,7 +665,7 @@ def _start_writer(tmp_path, path, mode):
         assert proc.stdout.readline().strip() == "READY"
         t0 = time.monotonic()
         while (not Path(path).exists()
-               or Path(path).stat().st_size < 30_000) and time.monotonic() - t0 < 20:
+               or Path(path).stat().st_size < 30_000) and time.monotonic() - t0 < 60:
             time.sleep(0.02)
         assert Path(path).stat().st_size >= 30_000
     except BaseException:

@@ -39,7 +39,8 @@ def divergence_velocity(h: float) -> float:
     """|joint velocity| (rad/s) beyond which an episode has diverged: one radian per step (1000
     rad/s at h = 1 ms), where the fixed RK4 step no longer resolves the motion (``docs/model.md``,
     "Diverged, or over a safety limit"). A safety limit such as ``max_velocity`` lies far below it
-    and is reported, not an end."""
+    and is reported, not an end.
+    """
     return DIVERGENCE_ANGLE_PER_STEP / h
 
 

@@ -79,7 +79,8 @@ def check_torques(data) -> tuple:
 
 def read_stamped(msg) -> tuple:
     """``(stamp_ns, torques)`` of a ``joint_torques_stamped`` message (:class:`CommandError` for a bad
-    one). With names, they must be the arm's joints (any order; reordered to joint1..joint3)."""
+    one). With names, they must be the arm's joints (any order; reordered to joint1..joint3).
+    """
     effort = msg.effort
     names = list(msg.name)
     if names:
@@ -105,7 +106,8 @@ def plain_command(tau, msg=None):
 
 def stamped_command(tau, stamp, msg=None):
     """A ``sensor_msgs/JointState`` answering the joint state stamped ``stamp``: header.stamp =
-    ``stamp``, name = the joint names, effort = ``tau``; reuses ``msg``."""
+    ``stamp``, name = the joint names, effort = ``tau``; reuses ``msg``.
+    """
     import array
 
     from sensor_msgs.msg import JointState

@@ -26,7 +26,8 @@ MAX_AGE = 64
 
 class LoopSchedule(NamedTuple):
     """Per step k: ``age[k]`` (the applied command was computed at step k - age[k]) and
-    ``stamp_ns[k]`` (the stamp of state k)."""
+    ``stamp_ns[k]`` (the stamp of state k).
+    """
 
     age: np.ndarray
     stamp_ns: np.ndarray
@@ -74,7 +75,8 @@ class LoopModel:
 
         Per step one uniform draw (late answer) and one normal draw (stamp delay) of
         ``numpy.random.default_rng(seed)``, in that order; a state's stamp is at least 1 ns after
-        the previous one, as realtime stamps are."""
+        the previous one, as realtime stamps are.
+        """
         rng = np.random.default_rng(int(self.seed))
         h_ns = int(round(h * 1e9))
         d, p, sigma = int(self.delay_steps), float(self.miss_rate), self.stamp_jitter_ms * 1e6

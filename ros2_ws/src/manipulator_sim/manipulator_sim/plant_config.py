@@ -11,8 +11,9 @@ from functools import cached_property
 
 import numpy as np
 
-from .dynamics import DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, ArmParams
 from manipulator_common.parameters import ConfigError, Param, ParameterTable
+
+from .dynamics import DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, ArmParams
 from .loop import LoopModel
 from .scenarios import Disturbance
 

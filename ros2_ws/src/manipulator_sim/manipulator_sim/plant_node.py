@@ -31,12 +31,19 @@ from manipulator_interfaces.srv import ResetArm
 
 from . import topics
 from .dynamics import divergence_velocity, plant_step
+from .lockstep import (
+    PLAIN_COMMAND_WIRE,
+    STAMPED_COMMAND_WIRE,
+    STATE_WIRE,
+    TAKEN,
+    CommandError,
+    CommandMatcher,
+    check_torques,
+    read_stamped,
+)
 from .loop import MAX_AGE
-from .lockstep import (PLAIN_COMMAND_WIRE, STAMPED_COMMAND_WIRE, STATE_WIRE, TAKEN, CommandError,
-                       CommandMatcher, check_torques, read_stamped)
 from .plant_config import PLANT_PARAMETERS, PlantConfig, parse_config, with_changes
 from .realtime import DeadlineLoop, LoopStats, fifo_all_threads
-
 
 
 class Episode(enum.StrEnum):
@@ -54,7 +61,8 @@ RUNNING, WAITING, DONE, DIVERGED = Episode.RUNNING, Episode.WAITING, Episode.DON
 class PlantNode(Node):
     """The plant; raises :class:`~manipulator_common.parameters.ConfigError` for invalid
     parameters. :meth:`start` publishes the first state (and starts the realtime step thread),
-    :meth:`close` stops the thread before the node is destroyed."""
+    :meth:`close` stops the thread before the node is destroyed.
+    """
 
     def __init__(self, **kwargs):
         super().__init__("plant", **kwargs)
@@ -154,7 +162,8 @@ class PlantNode(Node):
     # -- life cycle ----------------------------------------------------------------------------
     def start(self) -> None:
         """Publish the initial state (lockstep: once ``wait_for_subscribers`` listen); in realtime
-        start the step thread (its threads realtime-scheduled where ``rt_priority`` > 0)."""
+        start the step thread (its threads realtime-scheduled where ``rt_priority`` > 0).
+        """
         if self._realtime and self.cfg.rt_priority > 2:
             why = fifo_all_threads(self.cfg.rt_priority - 2)
             if why:
@@ -208,7 +217,8 @@ class PlantNode(Node):
         """The stamp of the current step's state (ns): lockstep k h (+ the loop model's jitter);
         realtime the episode clock, epoch + k h, so that the stamps are exactly h apart (the
         controller's sample interval comes from them), the epoch being the wall time of the
-        episode's start."""
+        episode's start.
+        """
         if not self._realtime:
             if self._loop_model is None:
                 return self._k * self._h_ns
@@ -221,7 +231,8 @@ class PlantNode(Node):
 
     def _publish_state(self) -> None:
         """Publish the current state (lockstep: /clock first, then wait for its command). The
-        caller holds the lock."""
+        caller holds the lock.
+        """
         stamp = self._stamp_now = self._stamp_of_step()
         sec, nsec = divmod(stamp, 1_000_000_000)
         x, ta = self._x, self._tau_applied
@@ -247,7 +258,8 @@ class PlantNode(Node):
 
     def _step(self, tau) -> bool:
         """One plant step from step k with command ``tau``; publishes k + 1. Returns False when
-        the episode ended (diverged or duration reached). The caller holds the lock."""
+        the episode ended (diverged or duration reached). The caller holds the lock.
+        """
         cfg = self.cfg
         cmd = self._tau_cmd
         cmd[0], cmd[1], cmd[2] = self._applied(tau)
@@ -321,7 +333,8 @@ class PlantNode(Node):
 
     def _manage_plain(self) -> None:
         """Listen to plain commands only while no stamped ones come (a timer, not a callback of
-        those subscriptions, changes the subscriptions)."""
+        those subscriptions, changes the subscriptions).
+        """
         recent = (self._stamped_at is not None
                   and time.monotonic() - self._stamped_at < self.cfg.command_timeout_s)
         if recent and not self._plain_wanted and self._cmd_sub is not None:
@@ -333,7 +346,8 @@ class PlantNode(Node):
 
     def _command_watchdog(self) -> None:
         """Say so once when the commands stop while the episode runs (the controller died), and
-        when they come back; one command topic while stamped commands come."""
+        when they come back; one command topic while stamped commands come.
+        """
         self._manage_plain()
         if self._last_command is None or self._state in (DONE, DIVERGED):
             return
@@ -353,7 +367,8 @@ class PlantNode(Node):
 
     def _take(self, tau, stamp: int = -1) -> None:
         """A valid command: realtime -> hold it; lockstep -> the caller decided it is this
-        step's."""
+        step's.
+        """
         now = time.monotonic()
         if self._command_silent:
             self._command_silent = False

@@ -61,7 +61,8 @@ def set_timer_slack(ns: int = 1000) -> None:
 def fifo_all_threads(priority: int) -> str:
     """SCHED_FIFO at ``priority`` for every thread the process has now (the executor's, DDS's
     reception and event threads): on a loaded machine a 1 kHz loop's messages then wait for no
-    other job. Returns '' on success, else why it was refused (normal scheduling stays)."""
+    other job. Returns '' on success, else why it was refused (normal scheduling stays).
+    """
     try:
         for tid in sorted(int(t) for t in os.listdir("/proc/self/task")):
             try:
@@ -77,7 +78,8 @@ class LoopStats:
     """Periods between consecutive steps (ns) over a reporting window, plus counters since start.
 
     ``record`` (step thread) and ``take_window`` / the counters (executor thread) take the same lock,
-    so a report never sees a half-updated window."""
+    so a report never sees a half-updated window.
+    """
 
     def __init__(self, nominal_period_ns: int):
         self._lock = threading.Lock()
@@ -111,7 +113,8 @@ class LoopStats:
 
     def take_window(self):
         """``(window_s, rate_hz, mean_ms, p99_ms, max_ms, steps_total, overruns)`` of the window now
-        ending; starts a new one."""
+        ending; starts a new one.
+        """
         now = time.monotonic_ns()
         with self._lock:
             periods, self.periods = self.periods, []
@@ -131,7 +134,8 @@ class DeadlineLoop:
 
     ``rt_priority`` > 0 asks for SCHED_FIFO for this thread only (the executor and DDS threads keep
     normal scheduling); where that is refused, ``log_warning`` says so and the loop runs normally.
-    ``tick`` raising ends the loop: ``on_error(exc)`` is called (unless the loop is being stopped)."""
+    ``tick`` raising ends the loop: ``on_error(exc)`` is called (unless the loop is being stopped).
+    """
 
     def __init__(self, period_ns: int, tick, rt_priority: int = 0, log_info=print, log_warning=print,
                  on_error=None, name: str = "plant-step"):

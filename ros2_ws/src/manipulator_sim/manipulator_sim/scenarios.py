@@ -26,10 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
+from manipulator_common.yaml_io import parse_yaml
+
 from .dynamics import DEFAULT_DT, DEFAULT_MAX_VELOCITY, DEFAULT_TORQUE_LIMIT, ArmParams
 from .loop import LoopModel
 from .trajectories import Trajectory, load_trajectory
-from manipulator_common.yaml_io import parse_yaml
 
 
 def _number(v, what: str) -> float:
@@ -136,7 +137,8 @@ class Scenario:
 
     def to_dict(self) -> dict:
         """The mapping (a scenarios file's entry) that rebuilds this scenario, fully resolved (the
-        trajectory as its own mapping, not by name)."""
+        trajectory as its own mapping, not by name).
+        """
         d = {"initial_position": list(self.initial_position), "disturbance": self.disturbance.to_dict(),
              "payload_scale": self.payload_scale, "trajectory": self.trajectory.to_dict(),
              "duration": self.duration, "dt": self.dt, "torque_limit": self.torque_limit,
@@ -159,8 +161,8 @@ _FIELDS = {"initial_position", "disturbance", "payload_scale", "trajectory", "du
 
 def load_scenarios(path=None, text: str | None = None) -> dict:
     """All scenarios of a YAML file (default: the built-in set), or of YAML ``text``, as
-    ``{name: Scenario}``."""
-
+    ``{name: Scenario}``.
+    """
     if text is not None:
         source = "scenario definitions"
     elif path is None:
@@ -193,7 +195,8 @@ def load_scenarios(path=None, text: str | None = None) -> dict:
 
 def scenarios_yaml(scenarios) -> str:
     """YAML text (a ``scenarios:`` mapping) that :func:`load_scenarios` reads back to the same
-    scenarios (trajectories fully resolved): how a scenario definition travels to an episode server."""
+    scenarios (trajectories fully resolved): how a scenario definition travels to an episode server.
+    """
     import yaml
 
     return yaml.safe_dump({"scenarios": {s.name: s.to_dict() for s in scenarios}}, sort_keys=False)

@@ -16,6 +16,51 @@ from pathlib import Path
 
 import numpy as np
 
+#: The limit of every wait on another process (start-up, discovery, a reply): generous, since a
+#: loaded machine can take seconds for what takes milliseconds on an idle one. Tests wait for the
+#: behaviour and stop waiting as soon as it shows; the limit only bounds a failure.
+WAIT_S = 60.0
+
+
+def logs_of(*sources, tail: int = 2000) -> str:
+    """The tails of process logs for a failure message: a :class:`PlantProcess` (its stderr), an
+    object with ``text()`` or ``stderr()``, a path, or a callable returning text.
+    """
+    parts = []
+    for src in sources:
+        try:
+            if isinstance(src, (str, Path)):
+                name, text = Path(src).name, Path(src).read_text(errors="replace")
+            elif hasattr(src, "stderr") and callable(src.stderr):
+                name, text = getattr(src, "err_path", type(src).__name__), src.stderr()
+            elif hasattr(src, "text") and callable(src.text):
+                name, text = getattr(src, "log", type(src).__name__), src.text()
+            else:
+                name, text = getattr(src, "__name__", "log"), src()
+        except OSError as exc:
+            name, text = str(src), f"<unreadable: {exc}>"
+        parts.append(f"--- {Path(str(name)).name}:\n{text[-tail:]}")
+    return "\n".join(parts)
+
+
+def wait_until(predicate, timeout: float = WAIT_S, what: str = "the condition", logs=(),
+               interval: float = 0.05, step=None):
+    """Poll ``predicate()`` until it returns a true value (returned); AssertionError saying
+    ``what`` did not happen within ``timeout`` s, with the tails of ``logs`` (see :func:`logs_of`).
+    ``step(seconds)`` waits between polls (default ``time.sleep``; a client's spin, so its
+    callbacks run).
+    """
+    end = time.monotonic() + timeout
+    step = step or time.sleep
+    while True:
+        value = predicate()
+        if value:
+            return value
+        left = end - time.monotonic()
+        if left <= 0:
+            raise AssertionError(f"{what}: not within {timeout:g} s\n{logs_of(*logs)}")
+        step(min(interval, left))
+
 
 def setup_environment() -> str:
     os.environ.setdefault("ROS_DOMAIN_ID", str(os.getpid() % 100 + 1))
@@ -98,7 +143,8 @@ class PlantClient:
     """A controller-side node: publishes joint_torques (plain) and joint_torques_stamped, records
     joint_states and plant/timing, calls reset_arm. ``responder(msg) -> tau or None`` answers every new
     JointState from inside the subscription callback (the fastest round trip), as a stamped command
-    with the state's stamp (``stamped=False``: a plain-only client, answering with plain commands)."""
+    with the state's stamp (``stamped=False``: a plain-only client, answering with plain commands).
+    """
 
     def __init__(self, name: str = "plant_test_client", stamped: bool = True, namespace: str = ""):
         import rclpy
@@ -164,13 +210,49 @@ class PlantClient:
             self.executor.spin_once(timeout_sec=0.05)
         return True
 
-    def wait_for_state(self, n_before: int, timeout: float = 5.0):
+    def expect(self, predicate, what: str, timeout: float = WAIT_S, logs=()):
+        """Spin until ``predicate()`` is true (its value); AssertionError naming ``what`` with the
+        tails of ``logs`` after ``timeout`` s (:func:`wait_until`).
+        """
+        return wait_until(predicate, timeout, what, logs, step=self._spin_step)
+
+    def _spin_step(self, seconds: float) -> None:
+        self.executor.spin_once(timeout_sec=seconds)
+
+    def expect_matched(self, timeout: float = WAIT_S, logs=(), plain: bool = True,
+                       stamped: bool = True) -> None:
+        """Wait until the plant's command subscriptions match this client's publishers (a
+        command sent before that is lost: the topics are volatile).
+        """
+        if plain:
+            self.expect(lambda: self.pub.get_subscription_count() > 0,
+                        "the plant's joint_torques subscription did not match", timeout, logs)
+        if stamped and self.pub_stamped is not None:
+            self.expect(lambda: self.pub_stamped.get_subscription_count() > 0,
+                        "the plant's joint_torques_stamped subscription did not match", timeout,
+                        logs)
+
+    def spin_until_quiet(self, quiet_s: float, timeout: float = WAIT_S) -> bool:
+        """Spin until no state arrived for ``quiet_s`` s (what was in flight has landed); False if
+        states still kept coming after ``timeout`` s.
+        """
+        end = time.monotonic() + timeout
+        n, since = len(self.states), time.monotonic()
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.02)
+            if len(self.states) != n:
+                n, since = len(self.states), time.monotonic()
+            elif time.monotonic() - since >= quiet_s:
+                return True
+        return False
+
+    def wait_for_state(self, n_before: int, timeout: float = WAIT_S):
         """The first state received after ``n_before`` states, or None."""
         if self.spin_until(lambda: len(self.states) > n_before, timeout):
             return self.states[n_before]
         return None
 
-    def wait_for_timing(self, predicate=lambda m: True, timeout: float = 5.0):
+    def wait_for_timing(self, predicate=lambda m: True, timeout: float = WAIT_S):
         n0 = len(self.timing)
         ok = self.spin_until(lambda: any(predicate(m) for m in self.timing[n0:]), timeout)
         return next(m for m in self.timing[n0:] if predicate(m)) if ok else None
@@ -178,7 +260,8 @@ class PlantClient:
     # -- sending -------------------------------------------------------------------------------
     def send(self, tau, stamp=None, names=None) -> None:
         """A plain Float64MultiArray (``stamp`` None) or a stamped JointState command (any length, so
-        bad commands can be sent too)."""
+        bad commands can be sent too).
+        """
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64MultiArray
 
@@ -193,7 +276,7 @@ class PlantClient:
         msg.effort = array.array("d", [float(v) for v in tau])
         self.pub_stamped.publish(msg)
 
-    def reset(self, position, velocity=(), timeout: float = 10.0):
+    def reset(self, position, velocity=(), timeout: float = WAIT_S):
         if not self.reset_client.wait_for_service(timeout_sec=timeout):
             raise TimeoutError("reset_arm service not available")
         req = self._ResetArm.Request()

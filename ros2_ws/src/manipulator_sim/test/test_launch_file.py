@@ -1,7 +1,8 @@
 """``manipulator_sim/launch/sim.launch.py`` without ROS's ``launch`` (not on PyPI): the file parses, it is
 installed, and -- run against stand-ins of the few ``launch``/``launch_ros`` classes it uses -- every
 executable it starts exists, every parameter it sets is one its node declares, every file it names is
-installed, and docker/compose.yaml uses it with arguments it declares."""
+installed, and docker/compose.yaml uses it with arguments it declares.
+"""
 from __future__ import annotations
 
 import ast
@@ -179,8 +180,8 @@ def test_defaults_and_lockstep(launch_module):
 
 
 def test_robot_description_is_the_installed_urdf_or_generated(launch_module, tmp_path):
-    from manipulator_sim.urdf import urdf_xml
     from manipulator_sim.dynamics import ArmParams
+    from manipulator_sim.urdf import urdf_xml
 
     _, nodes = _run(launch_module)
     rsp = nodes[("robot_state_publisher", "robot_state_publisher")][0]
@@ -215,7 +216,8 @@ def test_compose_uses_the_launch_file(launch_module):
 
 def test_the_workspace_nodes_run_in_the_workspace_env(launch_module, monkeypatch, tmp_path):
     """In the Docker image (MANIPULATOR_NODE_ENV set) the workspace's nodes get the venv's
-    environment, apt ROS's nodes the launching one; elsewhere nobody gets an env of its own."""
+    environment, apt ROS's nodes the launching one; elsewhere nobody gets an env of its own.
+    """
     def envs():
         entities = launch_module["generate_launch_description"]()
         context = {e.args[0]: e.kwargs["default_value"] for e in entities

@@ -22,11 +22,19 @@ import _plant_harness as H  # noqa: E402
 
 H.setup_environment()
 
-from manipulator_sim.dynamics import ArmParams, ThreeLinkArm, plant_step  # noqa: E402
-from manipulator_sim.markers import arm_markers, joint_positions  # noqa: E402
-from manipulator_sim.lockstep import (IGNORED, STALE, TAKEN, CommandError, CommandMatcher, check_torques,  # noqa: E402
-                                      read_stamped, step_stamp_ns)
 from manipulator_common.parameters import ConfigError  # noqa: E402
+from manipulator_sim.dynamics import ArmParams, ThreeLinkArm, plant_step  # noqa: E402
+from manipulator_sim.lockstep import (  # noqa: E402
+    IGNORED,
+    STALE,
+    TAKEN,
+    CommandError,
+    CommandMatcher,
+    check_torques,
+    read_stamped,
+    step_stamp_ns,
+)
+from manipulator_sim.markers import arm_markers, joint_positions  # noqa: E402
 from manipulator_sim.plant_config import PLANT_PARAMETERS, parse_config  # noqa: E402
 from manipulator_sim.scenarios import Disturbance  # noqa: E402
 
@@ -62,22 +70,22 @@ def lockstep_plant(log_dir, client):
     p = H.PlantProcess({"mode": "lockstep", "rate_hz": RATE, "timing_period_s": 0.2,
                         "lockstep_resend_s": 0.5, "marker_rate_hz": 30.0}, log_dir, "lockstep")
     try:
-        if client.wait_for_state(0, timeout=30) is None:
-            pytest.fail(f"lockstep plant published no state within 30 s; stderr:\n{p.stderr()}")
+        if client.wait_for_state(0, timeout=H.WAIT_S) is None:
+            pytest.fail(f"lockstep plant published no state within {H.WAIT_S:g} s; stderr:\n"
+                        f"{p.stderr()}")
         yield p
     finally:
         p.stop()
 
 
-def start_episode(client, q0, v0=(0.0, 0.0, 0.0)):
+def start_episode(client, q0, v0=(0.0, 0.0, 0.0), plant=None):
     """Reset the plant to (q0, v0) and wait for its step-0 state; returns the index of that state."""
     client.responder = None
     n0 = len(client.states)
     res = client.reset(q0, v0)
     assert res.success, res.message
-    ok = client.spin_until(lambda: any(s[0] == 0 and np.array_equal(s[1], q0)
-                                       for s in client.states[n0:]), 5.0)
-    assert ok, "no step-0 state after reset"
+    client.expect(lambda: any(s[0] == 0 and np.array_equal(s[1], q0) for s in client.states[n0:]),
+                  "no step-0 state after reset", logs=[plant] if plant else ())
     return next(i for i in range(n0, len(client.states)) if client.states[i][0] == 0)
 
 
@@ -94,9 +102,10 @@ def policy(q_hold, k_amp=0.05):
     return tau
 
 
-def run_lockstep(client, n_steps, responder, timeout=30.0):
+def run_lockstep(client, n_steps, responder, timeout=H.WAIT_S):
     """Answer every state up to step n_steps - 1 with ``responder``; returns ({k: state}, {k: tau},
-    wall seconds from the first command to state n_steps)."""
+    wall seconds from the first command to state n_steps).
+    """
     final = step_stamp_ns(n_steps, RATE)
     client.sent.clear()
     client._last_answered = None
@@ -248,7 +257,7 @@ def test_lockstep_matches_direct_loop_and_is_deterministic(lockstep_plant, clien
     q0 = [0.1, -0.6, -0.9]
     n = 1500
     x0 = np.array([*q0, 0.0, 0.0, 0.0])
-    before = client.wait_for_timing(timeout=3.0)
+    before = client.wait_for_timing()
     assert before is not None and before.mode == "lockstep"
 
     start_episode(client, q0)
@@ -272,7 +281,7 @@ def test_lockstep_matches_direct_loop_and_is_deterministic(lockstep_plant, clien
     assert np.array_equal(states1[0][0], q0) and np.array_equal(states1[0][2], np.zeros(3))
 
     # the plant counted exactly 2 n steps over the two episodes
-    after = client.wait_for_timing(lambda m: m.steps >= before.steps + 2 * n, timeout=3.0)
+    after = client.wait_for_timing(lambda m: m.steps >= before.steps + 2 * n)
     assert after is not None and after.steps == before.steps + 2 * n
 
     rate = n / max(wall1, wall2)
@@ -284,7 +293,7 @@ def test_lockstep_matches_direct_loop_and_is_deterministic(lockstep_plant, clien
 
 def test_lockstep_markers_follow_the_state(lockstep_plant, client):
     # the previous test stepped 2 x 1500 steps; markers come every 33rd step
-    assert client.spin_until(lambda: len(client.markers) > 0, 3.0), "no MarkerArray on arm_markers"
+    client.expect(lambda: client.markers, "no MarkerArray on arm_markers", logs=[lockstep_plant])
     m = client.markers[-1]
     k, rem = divmod(H.stamp_ns(m.markers[0].header.stamp), MS)
     assert rem == 0 and k % 33 == 0
@@ -296,8 +305,13 @@ def test_lockstep_markers_follow_the_state(lockstep_plant, client):
 
 def test_bad_commands_are_rejected(lockstep_plant, client):
     q0 = [0.0, -0.7, -1.0]
-    start_episode(client, q0)
-    r0 = client.wait_for_timing(timeout=3.0).rejected_commands
+    start_episode(client, q0, plant=lockstep_plant)
+    # the reset gives the plain topic back: its new subscription must match before plain commands
+    # can reach it
+    client.expect_matched(logs=[lockstep_plant])
+    t = client.wait_for_timing()
+    assert t is not None, f"no plant/timing\n{H.logs_of(lockstep_plant)}"
+    r0 = t.rejected_commands
     n0 = len(client.states)
     from builtin_interfaces.msg import Time
 
@@ -311,30 +325,33 @@ def test_bad_commands_are_rejected(lockstep_plant, client):
     client.send([0.5, 0.5, 0.5])
     client.spin_for(0.4)
     assert all(s[0] == 0 for s in client.states[n0:]), "a bad or stale command advanced the plant"
-    t = client.wait_for_timing(lambda m: m.rejected_commands >= r0 + len(bad), timeout=3.0)
-    assert t is not None, "rejected_commands did not increase"
+    t = client.wait_for_timing(lambda m: m.rejected_commands >= r0 + len(bad))
+    assert t is not None, f"rejected_commands did not increase\n{H.logs_of(lockstep_plant)}"
     client.spin_for(0.3)
     assert client.timing[-1].rejected_commands == r0 + len(bad)
-    assert "rejected torque command" in lockstep_plant.stderr()
+    H.wait_until(lambda: "rejected torque command" in lockstep_plant.stderr(),
+                 what="'rejected torque command' not logged", logs=[lockstep_plant])
 
     # the state is unaffected: the next valid command for step 0 steps from q0 as plant_step does
     tau = np.array([0.1, 0.0, -0.1])
     n1 = len(client.states)
     client.send(tau, stamp0)
-    assert client.spin_until(lambda: any(s[0] == MS for s in client.states[n1:]), 3.0)
+    client.expect(lambda: any(s[0] == MS for s in client.states[n1:]),
+                  "a valid command did not step the plant", logs=[lockstep_plant])
     got = next(s for s in client.states[n1:] if s[0] == MS)
     exp = replay([*q0, 0, 0, 0], {0: tau}, 1)[1]
     assert all(np.array_equal(a, b) for a, b in zip(got[1:], exp))
 
 
 def test_reset_service(lockstep_plant, client):
-    start_episode(client, [0.0, -0.7, -1.0])
+    start_episode(client, [0.0, -0.7, -1.0], plant=lockstep_plant)
     run_lockstep(client, 5, policy([0.0, -0.7, -1.0]))
     p, v = [0.3, -0.4, -0.5], [0.1, 0.0, -0.1]
     n0 = len(client.states)
     res = client.reset(p, v)
     assert res.success, res.message
-    assert client.spin_until(lambda: any(s[0] == 0 for s in client.states[n0:]), 3.0)
+    client.expect(lambda: any(s[0] == 0 for s in client.states[n0:]), "no step-0 state after reset",
+                  logs=[lockstep_plant])
     s = next(s for s in client.states[n0:] if s[0] == 0)
     assert s[1].tolist() == p and s[2].tolist() == v and s[3].tolist() == [0.0, 0.0, 0.0]
 
@@ -348,23 +365,27 @@ def test_reset_service(lockstep_plant, client):
     tau = np.array([0.0, 0.2, 0.0])
     n1 = len(client.states)
     client.send(tau, Time())
-    assert client.spin_until(lambda: any(s[0] == MS for s in client.states[n1:]), 3.0)
+    client.expect(lambda: any(s[0] == MS for s in client.states[n1:]),
+                  "a valid command did not step the plant", logs=[lockstep_plant])
     got = next(s for s in client.states[n1:] if s[0] == MS)
     exp = replay([*p, *v], {0: tau}, 1)[1]
     assert all(np.array_equal(a, b) for a, b in zip(got[1:], exp))
 
 
 def test_divergence_stops_the_episode_and_reset_restarts(lockstep_plant, client):
-    start_episode(client, [0.0, -0.7, -1.0])
+    start_episode(client, [0.0, -0.7, -1.0], plant=lockstep_plant)
     n0 = len(client.states)
     client.sent.clear()
     client._last_answered = None
     client.responder = lambda msg: [5.0, -5.0, 5.0]  # spins up past max_velocity in ~0.1 s
-    ok = client.spin_until(lambda: "episode stopped" in lockstep_plant.stderr(), 10.0)
-    client.responder = None
-    assert ok, "no stop logged"
+    try:
+        client.expect(lambda: "episode stopped" in lockstep_plant.stderr(), "no stop logged",
+                      logs=[lockstep_plant])
+    finally:
+        client.responder = None
     assert "exceeds the safety limit" in lockstep_plant.stderr()
-    client.spin_for(0.2)
+    # what was in flight when it stopped lands first (a resend of the last state, answered again)
+    assert client.spin_until_quiet(0.2), "the plant kept publishing after diverging"
     n1 = len(client.states)
     client.spin_for(0.8)  # longer than lockstep_resend_s: a diverged plant does not resend either
     assert len(client.states) == n1, "the plant kept publishing after diverging"
@@ -377,21 +398,26 @@ def test_divergence_stops_the_episode_and_reset_restarts(lockstep_plant, client)
     # reset starts a new episode
     from builtin_interfaces.msg import Time
 
-    start_episode(client, [0.0, -0.7, -1.0])
+    start_episode(client, [0.0, -0.7, -1.0], plant=lockstep_plant)
     n2 = len(client.states)
     client.send([0.0, 0.0, 0.0], Time())
-    assert client.spin_until(lambda: any(s[0] == MS for s in client.states[n2:]), 3.0)
+    client.expect(lambda: any(s[0] == MS for s in client.states[n2:]),
+                  "a valid command did not step the plant after the reset", logs=[lockstep_plant])
 
 
 def test_lockstep_plain_only_client_steps_once_per_command(log_dir):
     """A client that never sends stamped commands (a plain ros2_control-style commander answering
-    every state exactly once) drives the lockstep plant too, with the same states as plant_step."""
+    every state exactly once) drives the lockstep plant too, with the same states as plant_step.
+    """
     # a namespace of its own: the module's stamped client must not be seen by this plant
     p = H.PlantProcess({"mode": "lockstep", "rate_hz": RATE, "lockstep_resend_s": 10.0,
                         "marker_rate_hz": 0.0}, log_dir, "plain_only", namespace="/plain_only")
     c = H.PlantClient("plain_only_client", stamped=False, namespace="/plain_only")
     try:
-        assert c.wait_for_state(0, timeout=30) is not None, p.stderr()
+        assert c.wait_for_state(0) is not None, p.stderr()
+        # the first plain answer is lost if the plant's subscription has not matched yet (and
+        # resent only after lockstep_resend_s)
+        c.expect_matched(logs=[p])
         q0 = [0.0, -0.7, -1.0]
         states, sent, _ = run_lockstep(c, 300, policy(q0))
         assert sorted(states) == list(range(301)) and sorted(sent) == list(range(300))
@@ -405,7 +431,8 @@ def test_lockstep_plain_only_client_steps_once_per_command(log_dir):
 
 def test_robot_description_is_latched_for_late_subscribers(lockstep_plant, client):
     """The plant publishes its URDF once on robot_description (transient local): a subscriber that
-    comes later still gets it, and it is the URDF of the plant's arm parameters."""
+    comes later still gets it, and it is the URDF of the plant's arm parameters.
+    """
     from std_msgs.msg import String
 
     from manipulator_sim.urdf import robot_description_qos, urdf_xml
@@ -413,7 +440,8 @@ def test_robot_description_is_latched_for_late_subscribers(lockstep_plant, clien
     got = []
     sub = client.node.create_subscription(String, "robot_description", got.append, robot_description_qos())
     try:
-        assert client.spin_until(lambda: got, 10.0), "no robot_description for a late subscriber"
+        client.expect(lambda: got, "no robot_description for a late subscriber",
+                      logs=[lockstep_plant])
         text = got[0].data
         assert text.lstrip().startswith("<?xml") and "<robot" in text
         body = lambda t: t[t.index("<robot"):]  # noqa: E731 - the header comment names the source
@@ -474,7 +502,7 @@ def test_realtime_holds_command_rejects_bad_and_stops_on_sigterm(log_dir, record
                         "marker_rate_hz": 30.0, "command_timeout_s": 60.0}, log_dir, "realtime")
     c = H.PlantClient("plant_test_client_rt")
     try:
-        assert c.wait_for_state(0, timeout=30) is not None, p.stderr()
+        assert c.wait_for_state(0) is not None, p.stderr()
         c.spin_for(0.5)
         n0, t0 = len(c.states), time.monotonic()
         c.spin_for(1.0)
@@ -487,16 +515,18 @@ def test_realtime_holds_command_rejects_bad_and_stops_on_sigterm(log_dir, record
         # no integration before the first command: the initial state, zero effort
         assert all(s[1].tolist() == [0.0, -0.7, -1.0] and not s[2].any() and not s[3].any() for s in c.states)
         tau = [0.5, 0.2, -0.1]
+        c.expect_matched(logs=[p], stamped=False)   # a plain command sent before that is lost
         c.send(tau)
-        assert c.spin_until(lambda: c.states[-1][3].tolist() == tau, 2.0), "command not applied"
+        c.expect(lambda: c.states[-1][3].tolist() == tau, "command not applied", logs=[p])
         # a report whose window lies after the first command (the first one may straddle it: steps
         # count from the first command on)
-        t = c.wait_for_timing(lambda m: m.achieved_rate_hz > 500.0, timeout=3.0)
+        t = c.wait_for_timing(lambda m: m.achieved_rate_hz > 500.0)
         assert t is not None and t.mode == "realtime", "no report above 500 Hz after the first command"
         r0 = t.rejected_commands
         for bad in ([math.nan, 0.0, 0.0], [1.0], []):
             c.send(bad)
-        assert c.wait_for_timing(lambda m: m.rejected_commands == r0 + 3, timeout=3.0) is not None
+        assert c.wait_for_timing(lambda m: m.rejected_commands == r0 + 3) is not None, \
+            f"the 3 bad commands were not counted\n{H.logs_of(p)}"
         c.spin_for(0.1)
         assert c.states[-1][3].tolist() == tau, "the last valid command did not hold"
         assert all(np.all(np.isfinite(s[1])) for s in c.states)

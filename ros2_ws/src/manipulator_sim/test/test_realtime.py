@@ -1,5 +1,6 @@
 """The realtime loop's statistics under concurrent use (the step thread records while the executor
-thread takes reporting windows), and the deadline loop."""
+thread takes reporting windows), and the deadline loop.
+"""
 import threading
 import time
 
@@ -11,7 +12,8 @@ def test_timing_reports_are_consistent_while_the_step_thread_records():
     sum of the steps of all windows so far. The first round's plant read the window and the counters
     without the lock the step thread held, so a report could count steps of the next window (seen:
     5 of 20,000 reports inconsistent in this test's loop); ``take_window`` now returns the window and
-    the counters under the statistics' own lock."""
+    the counters under the statistics' own lock.
+    """
     stats = LoopStats(1_000_000)
     n = 200_000
     stop = threading.Event()
@@ -66,6 +68,9 @@ def test_deadline_loop_reports_a_failing_tick():
     loop = DeadlineLoop(1_000_000, tick, on_error=errors.append, log_info=lambda *_: None,
                         log_warning=lambda *_: None)
     loop.start()
-    time.sleep(0.1)
+    end = time.monotonic() + 30.0      # the first tick: at once, later on a loaded machine
+    while not errors and time.monotonic() < end:
+        time.sleep(0.01)
+    time.sleep(0.05)                   # a loop that went on ticking would report again by now
     loop.stop()
-    assert len(errors) == 1 and "boom" in str(errors[0])
+    assert len(errors) == 1 and "boom" in str(errors[0]), errors

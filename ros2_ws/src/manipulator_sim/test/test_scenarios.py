@@ -1,5 +1,6 @@
 """Verification of manipulator_sim.scenarios: the built-in set against the paper's section 6 values
-(written out here), name look-up, and refusal of malformed scenario files naming the field."""
+(written out here), name look-up, and refusal of malformed scenario files naming the field.
+"""
 from __future__ import annotations
 
 import math
@@ -9,6 +10,7 @@ import pytest
 
 from manipulator_sim.dynamics import ArmParams
 from manipulator_sim.scenarios import (
+    LOOP_SCENARIOS,
     ROBUSTNESS_SCENARIOS,
     TRAINING_SCENARIOS,
     Disturbance,
@@ -31,7 +33,8 @@ PAPER = {
 
 def test_builtin_names():
     table = load_scenarios()
-    assert set(table) == set(PAPER)
+    assert set(table) == set(PAPER) | {"loop_delay", "loop_late", "loop_jitter"}
+    assert LOOP_SCENARIOS == ("loop_delay", "loop_late", "loop_jitter")
     assert TRAINING_SCENARIOS == ("train_ic1", "train_ic2")
     assert ROBUSTNESS_SCENARIOS == ("initial_condition", "disturbance", "mass_change", "all")
 

@@ -27,9 +27,11 @@ from manipulator_sim.realtime import fifo_all_threads
 from .core import CONTROLLER_PARAMETERS, ControllerCore, gains_table, order_joint_state
 from .gains import GAINS_PREFIX
 
+
 class ControllerNode(Node):
     """The controller node; raises :class:`~manipulator_common.parameters.ConfigError` for invalid
-    parameters."""
+    parameters.
+    """
 
     def __init__(self, **kwargs):
         super().__init__("nn_pid_controller", **kwargs)

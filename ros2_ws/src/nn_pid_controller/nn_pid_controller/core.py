@@ -6,12 +6,11 @@ time and missed-state rules are in ``docs/controllers.md`` ("The controller node
 """
 from __future__ import annotations
 
-
 import numpy as np
 
+from manipulator_common.parameters import ConfigError, Param, ParameterTable
 from manipulator_sim import topics
 from manipulator_sim.dynamics import DEFAULT_TORQUE_LIMIT, ArmParams
-from manipulator_common.parameters import ConfigError, Param, ParameterTable
 from manipulator_sim.trajectories import load_trajectory
 
 from .controllers import CONTROLLERS, DERIVATIVE_START, get_spec
@@ -66,7 +65,8 @@ class StepClock:
     k = round((stamp - first stamp) / h); a state's sample interval is n = k - k_last periods
     (at least 1, at most :data:`MAX_GAP_STEPS`). A stamp equal to the last one is no new state (a
     plant re-sending it); a lower one restarts the clock (a reset). The node and the batch engine
-    (:func:`steps_from_stamps`, for the loop model's stamps) use this same rule."""
+    (:func:`steps_from_stamps`, for the loop model's stamps) use this same rule.
+    """
 
     def __init__(self, h_ns: int):
         self.h_ns = int(h_ns)
@@ -91,7 +91,8 @@ class StepClock:
 
 def steps_from_stamps(stamps_ns, h_ns: int):
     """``(k, n)`` arrays: :class:`StepClock`'s step index and sample interval for every stamp of a
-    strictly increasing sequence (what the node derives from a realtime plant's stamps)."""
+    strictly increasing sequence (what the node derives from a realtime plant's stamps).
+    """
     clock = StepClock(h_ns)
     k = np.empty(len(stamps_ns), dtype=np.int64)
     n = np.empty(len(stamps_ns), dtype=np.int64)
@@ -172,7 +173,8 @@ class ControllerCore:
 
     def reference(self, k: int):
         """``(q_ref, qd_ref, qdd_ref)`` at t = k h, from a block of :data:`REFERENCE_BLOCK`
-        steps evaluated together (``Trajectory.evaluate`` on k h, the engine's times)."""
+        steps evaluated together (``Trajectory.evaluate`` on k h, the engine's times).
+        """
         k0 = self._ref_k0
         if not (k0 <= k < k0 + self.REFERENCE_BLOCK):
             k0 = self._ref_k0 = k

@@ -42,7 +42,8 @@ ARGUMENTS = (
 
 def robot_description(arm_params_file: str, env=None) -> str:
     """The URDF text: the installed default, or generated for ``arm_params_file`` (in the
-    workspace's own environment ``env`` when there is one: the Docker image's venv)."""
+    workspace's own environment ``env`` when there is one: the Docker image's venv).
+    """
     if not arm_params_file:
         with open(os.path.join(get_package_share_directory("manipulator_sim"), URDF_FILE)) as f:
             return f.read()
@@ -62,7 +63,8 @@ def workspace_env():
     The Docker image runs them in the venv with the locked packages (docker/Dockerfile) and the ROS
     command line from the image's apt installation: ``MANIPULATOR_NODE_ENV`` names a file with the
     venv's environment (NUL-separated ``NAME=value``, written by docker/entrypoint.sh), so the
-    nodes do not pick up apt ROS's Python paths and libraries that ``ros2 launch`` runs with."""
+    nodes do not pick up apt ROS's Python paths and libraries that ``ros2 launch`` runs with.
+    """
     path = os.environ.get("MANIPULATOR_NODE_ENV", "")
     if not path:
         return None
