@@ -6,7 +6,7 @@ ENV := source tools/env.sh &&
 TEST_DOMAIN ?= $(shell echo $$(( ($$$$ % 79) + 1 )))
 PYTEST_ARGS ?=
 
-.PHONY: setup demo test reproduce bench clean
+.PHONY: setup demo lint test reproduce bench clean
 
 setup:
 	@bash tools/setup.sh
@@ -14,10 +14,14 @@ setup:
 demo: setup
 	@$(ENV) python tools/demo.py
 
-test: setup
+# ruff on every Python file of the repository (ruff.toml); part of `make test`
+lint: setup
+	@$(ENV) ruff check . && echo "[lint] ruff: clean"
+
+test: setup lint
 	@$(ENV) export ROS_DOMAIN_ID=$(TEST_DOMAIN) ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST && \
 	  echo "[test] ROS_DOMAIN_ID=$$ROS_DOMAIN_ID" && \
-	  python -m pytest -c pytest.ini $(PYTEST_ARGS)
+	  python tools/run_tests -- $(PYTEST_ARGS)
 
 reproduce: setup
 	@$(ENV) ros2 run cooa_study reproduce

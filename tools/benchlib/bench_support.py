@@ -1,5 +1,6 @@
 """Candidate sets for the benchmarks: the controller's packaged default gains, jittered by +/-1 %
-(deterministic), so the timed episodes run the full 10 s instead of diverging early."""
+(deterministic), so the timed episodes run the full 10 s instead of diverging early.
+"""
 import numpy as np
 
 from nn_pid_controller.gains import default_gains_path, load_gains

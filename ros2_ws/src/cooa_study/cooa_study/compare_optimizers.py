@@ -1,7 +1,7 @@
-"""``ros2 run cooa_study compare_optimizers``: COOA against CMA-ES, differential evolution and random search
+r"""``ros2 run cooa_study compare_optimizers``: COOA against CMA-ES, differential evolution and random search
 at the same evaluation budget, on the real tuning problem or on standard test functions.
 
-    ros2 run cooa_study compare_optimizers --controller nn_pipd --budget 10000 --seed-list 1,2,3,4,5 \\
+    ros2 run cooa_study compare_optimizers --controller nn_pipd --budget 10000 --seed-list 1,2,3,4,5 \
         --origin-shift 0.3 --output runs/compare/comparison.json --cache-dir runs/compare
     ros2 run cooa_study compare_optimizers                         # the standard functions, dim 10
     ros2 run cooa_study compare_optimizers --functions rastrigin,shifted_sphere --dim 5 --budget 5000
@@ -90,8 +90,9 @@ def _shift(dim: int, lo: float, hi: float) -> np.ndarray:
 
 
 def standard_functions(dim: int) -> dict:
-    """name -> (vectorized fun, bounds). The shifted ones have their optimum (0) away from the origin;
-    ``shifted_sphere_pos`` lives in [0, 10]^dim, a box that does not contain -gBest at all."""
+    """Name -> (vectorized fun, bounds). The shifted ones have their optimum (0) away from the origin;
+    ``shifted_sphere_pos`` lives in [0, 10]^dim, a box that does not contain -gBest at all.
+    """
     box = lambda lo, hi: np.tile([lo, hi], (dim, 1)).astype(float)  # noqa: E731
     s_sph, s_ras, s_pos = _shift(dim, -100, 100), _shift(dim, -5.12, 5.12), _shift(dim, 0, 10)
     return {
@@ -107,7 +108,8 @@ def standard_functions(dim: int) -> dict:
 
 def tuning_problem(controller: str = "nn_pipd", bounds_file: str = ""):
     """``(fun, search_bounds, space)``: the training cost of ``controller`` (``make_fitness``) in the
-    tuner's search coordinates."""
+    tuner's search coordinates.
+    """
     from cooa_tuner.engine import make_fitness
     from nn_pid_controller.bounds import controller_search_space
 
@@ -148,7 +150,8 @@ def run_cooa(fun, bounds, budget, seed, population, **options) -> dict:
 
 def shifted_origin(fun, bounds, fraction: float):
     """``(fun_z, bounds_z, to_u)``: the problem in z = (u - lo) / (hi - lo) - fraction per dimension
-    (zero at ``fraction`` of every range), ``to_u`` maps z back."""
+    (zero at ``fraction`` of every range), ``to_u`` maps z back.
+    """
     b = np.asarray(bounds, float)
     lo, w = b[:, 0], b[:, 1] - b[:, 0]
     if not 0.0 <= fraction <= 1.0:
@@ -169,7 +172,7 @@ def run_cooa_shifted(fun, bounds, budget, seed, population, fraction=0.3) -> dic
 
 
 def _cma_seed(seed) -> int:
-    """cma seeds numpy's global generator and treats 0 as 'time': a positive integer from the seed."""
+    """The cma package seeds numpy's global generator and treats 0 as 'time': a positive integer from the seed."""
     return int(np.random.SeedSequence(int(seed)).generate_state(1)[0] % (2 ** 31 - 2)) + 1
 
 
@@ -259,7 +262,8 @@ def compare(fun, bounds, budget: int, seeds, population: int = 100, methods=("CO
             to_params=None, log=None) -> dict:
     """Every method once per seed at the same budget. Returns ``{method: {"finals", "nfev", "seconds",
     "seeds", "median", "best", "worst", "x"}}``; ``x`` (the best point of each seed) through
-    ``to_params`` when given. ``cache_dir``: reuse finished runs whose ``cache_key`` matches."""
+    ``to_params`` when given. ``cache_dir``: reuse finished runs whose ``cache_key`` matches.
+    """
     seeds = [int(s) for s in seeds]
     if budget < population:
         raise ValueError(f"budget ({budget}) must be at least the population ({population})")

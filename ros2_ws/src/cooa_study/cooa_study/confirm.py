@@ -88,7 +88,8 @@ def check_frozen(proto: dict) -> None:
 
 def plan(proto: dict, scale: str = "paper") -> list:
     """Every run: dicts with key, controller, tuner, seed, arm, tune arguments; interleaved by
-    seed so that a partial study is balanced."""
+    seed so that a partial study is balanced.
+    """
     runs = []
     for seed in proto["seeds"]:
         for c in proto["controllers"]:
@@ -151,7 +152,8 @@ def code_state(root: Path) -> dict:
 def write_results(docs: Path, commit: str, sha: str, proto: dict, scale: str, meta: dict,
                   entries: list, planned: int, root: Path) -> None:
     """``docs/results.json`` with the runs in ``entries`` (``complete`` once all ``planned`` are);
-    written through a temporary file, so a kill never leaves half a file."""
+    written through a temporary file, so a kill never leaves half a file.
+    """
     wall = meta["wall_s"]
     wall["total"] = wall["tune"] + wall["evaluate"]
     deviations_file = docs / "deviations.yaml"

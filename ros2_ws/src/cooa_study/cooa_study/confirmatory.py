@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
 
@@ -460,11 +460,8 @@ def _checked_num(q, where) -> float:
 # ----------------------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class Comparison:
-    """A against B on one endpoint. ``claim``: ``"ordering"`` (the paper says A < B) or
-    ``"two-sided"``. ``context`` is the controller (tuner family) or the tuner (the others).
-    ``p_holm`` is the family's Holm p (the mass set: the unadjusted p).
-    """
+class Spec:
+    """One comparison to make: A's and B's values on an endpoint."""
 
     family: str
     context: str
@@ -475,6 +472,15 @@ class Comparison:
     table: str
     x: tuple
     y: tuple
+
+
+@dataclass(frozen=True)
+class Comparison(Spec):
+    """A :class:`Spec` made: A against B on one endpoint. ``claim``: ``"ordering"`` (the paper
+    says A < B) or ``"two-sided"``. ``context`` is the controller (tuner family) or the tuner (the
+    others). ``p_holm`` is the family's Holm p (the mass set: the unadjusted p).
+    """
+
     summary_a: st.Summary
     summary_b: st.Summary
     test: st.TestResult
@@ -516,21 +522,6 @@ def verdict_of(claim: str, a: str, b: str, p_holm: float, shift: float, alpha: f
     return f"{a} better" if shift < 0 else f"{b} better"
 
 
-@dataclass(frozen=True)
-class Spec:
-    """One comparison to make: A's and B's values on an endpoint."""
-
-    family: str
-    context: str
-    endpoint: str
-    a: str
-    b: str
-    claim: str
-    table: str
-    x: tuple
-    y: tuple
-
-
 def evaluate_family(specs: list, alpha: float, band: float, adjust: bool = True) -> list:
     """The comparisons of one family: exact p, Holm within the family (``adjust``), shift,
     verdicts.
@@ -540,8 +531,8 @@ def evaluate_family(specs: list, alpha: float, band: float, adjust: bool = True)
     out = []
     for s, t, pa in zip(specs, tests, padj):
         sh = st.log10_shift(s.x, s.y, alpha)
-        out.append(Comparison(s.family, s.context, s.endpoint, s.a, s.b, s.claim, s.table, s.x,
-                              s.y, st.summarize(s.x), st.summarize(s.y), t, sh, float(pa),
+        out.append(Comparison(*(getattr(s, f.name) for f in fields(Spec)),
+                              st.summarize(s.x), st.summarize(s.y), t, sh, float(pa),
                               verdict_of(s.claim, s.a, s.b, pa, sh.estimate, alpha),
                               sh.within(band)))
     return out

@@ -57,7 +57,8 @@ def check_episode(ep, where) -> dict:
 
 def episodes_from_batch(result, candidate: int = 0) -> dict:
     """``{scenario: episode}`` of one candidate of an engine ``BatchResult`` evaluated with
-    ``record=True`` (a diverged episode is cut where it stopped)."""
+    ``record=True`` (a diverged episode is cut where it stopped).
+    """
     tr = result.trajectories
     if tr is None:
         raise ValueError("the BatchResult holds no trajectories: evaluate with record=True")
@@ -80,7 +81,8 @@ def simulate_episodes(controller: str, x, scenarios, derivative_start: str = "fi
 
 def end_effector_path(q, arm_params=None, stride: int = 1) -> np.ndarray:
     """(m, 2) end-effector x, y of the joint angles ``q`` (n, 3), every ``stride``-th sample,
-    through ``ThreeLinkArm.forward_kinematics``."""
+    through ``ThreeLinkArm.forward_kinematics``.
+    """
     from manipulator_sim.dynamics import ArmParams, ThreeLinkArm
 
     arm = ThreeLinkArm(arm_params or ArmParams())
@@ -89,9 +91,10 @@ def end_effector_path(q, arm_params=None, stride: int = 1) -> np.ndarray:
 
 
 def robust_limits(arrays, keep=(), factor=3.0):
-    """y limits: the full range (5 % margin) unless outliers (a transient spike, a diverging episode)
+    """The y limits: the full range (5 % margin) unless outliers (a transient spike, a diverging episode)
     stretch it beyond ``factor`` x the 0.5-99.5 percentile range; then the bulk (15 % margin). The
-    arrays in ``keep`` (the reference) stay visible. Returns (lo, hi, clipped)."""
+    arrays in ``keep`` (the reference) stay visible. Returns (lo, hi, clipped).
+    """
     def flat(seq):
         a = np.concatenate([np.asarray(x, float).ravel() for x in seq]) if seq else np.zeros(0)
         return a[np.isfinite(a)]
@@ -116,7 +119,8 @@ def robust_limits(arrays, keep=(), factor=3.0):
 
 def plot_scenario(scenario: str, episodes: dict, path, title: str, names: dict | None = None, arm_params=None):
     """One figure of a scenario, every controller overlaid: theta1..3 with the reference (a-c), the
-    torque commands (d-f), the end-effector path (g), the tracking-error norm (h)."""
+    torque commands (d-f), the end-effector path (g), the tracking-error norm (h).
+    """
     plt = _plt()
     if not episodes:
         raise ValueError(f"scenario '{scenario}': no episodes to plot")
@@ -206,7 +210,8 @@ def plot_convergence(histories: dict, path, names: dict | None = None,
                      title: str = "COOA convergence: best training cost per iteration, every seed"):
     """``histories`` = ``{controller: [per-seed arrays of the best cost per iteration]}``: the median
     over seeds per iteration (line) and the min-max band. Seeds of unequal length are cut to the
-    shortest. Returns the path."""
+    shortest. Returns the path.
+    """
     plt = _plt()
     names = names or {}
     fig, ax = plt.subplots(figsize=(9.5, 5.8), layout="constrained")

@@ -16,7 +16,13 @@ import numpy as np
 
 from . import statistics as st
 from . import tables as tb
-from .figures import plot_comparison, plot_convergence, plot_scenario, simulate_episodes, check_episode
+from .figures import (
+    check_episode,
+    plot_comparison,
+    plot_convergence,
+    plot_scenario,
+    simulate_episodes,
+)
 from .paper import PaperReference, load_paper_reference
 from .results import StudyResults
 
@@ -57,7 +63,8 @@ def widen_seeds(results: StudyResults, ref: PaperReference, alpha: float = st.AL
     """The follow-up ``widen_seeds.json`` beside ``results.json`` (all five seeds in the widen check's boxes,
     training cost only), when it is there: ``(table, sentences)`` or ``(None, [])``. Per controller: the
     study's and the widened seeds' training cost, the exact test between them, and whether the orderings
-    against the study's other controllers (same test, significance at ``alpha``) stay as they are."""
+    against the study's other controllers (same test, significance at ``alpha``) stay as they are.
+    """
     path = Path(results.path).parent / "widen_seeds.json" if results.path else None
     if path is None or not path.is_file():
         return None, []
@@ -111,7 +118,8 @@ def widen_seeds(results: StudyResults, ref: PaperReference, alpha: float = st.AL
 
 def findings(results: StudyResults, ref: PaperReference, alpha: float = st.ALPHA) -> dict:
     """``{"scale": [...], "holds": [...], "contradicted": [...], "undecided": [...], "baseline": [...],
-    "boxes": [...], "optimizers": [...], "absolute": [...]}`` -- sentences for the summary."""
+    "boxes": [...], "optimizers": [...], "absolute": [...]}`` -- sentences for the summary.
+    """
     out = {k: [] for k in ("scale", "holds", "contradicted", "undecided", "baseline", "absolute", "boxes",
                            "optimizers")}
     seeds = results.seeds()
@@ -237,7 +245,8 @@ def median_episodes(results: StudyResults, episodes: str = "engine", log=print) 
     ``episodes="engine"`` (default): re-simulated by the batch engine from the run's ``x`` (deterministic:
     the numbers of results.json, checked by the honesty test; about a second). ``"recording"``: read from
     the run's recording (``run.extra["recording"]``, ``load_episodes``) where it exists and is readable
-    (slow: a 6-scenario recording takes a minute to decode), else the engine. ``"none"``: no episodes."""
+    (slow: a 6-scenario recording takes a minute to decode), else the engine. ``"none"``: no episodes.
+    """
     eps, src = {}, {}
     if episodes == "none":
         return eps, src

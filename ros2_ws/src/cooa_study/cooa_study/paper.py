@@ -32,7 +32,8 @@ def default_reference_path() -> Path:
 @dataclass(frozen=True)
 class PaperTable:
     """One of the paper's tables: its scenario, the ITSE values (None = lost), sign changes where
-    printed, and the ranking (from the values, else from the text)."""
+    printed, and the ranking (from the values, else from the text).
+    """
 
     number: str
     scenario: str

@@ -80,7 +80,8 @@ class StepFailed(RuntimeError):
 
 def find_root() -> Path:
     """The repository: the first directory upwards from the working directory (then from this file)
-    holding ``ros2_ws/src/cooa_tuner``; ``REPRODUCE_ROOT`` overrides."""
+    holding ``ros2_ws/src/cooa_tuner``; ``REPRODUCE_ROOT`` overrides.
+    """
     env = os.environ.get("REPRODUCE_ROOT")
     if env:
         return Path(env).resolve()
@@ -180,7 +181,8 @@ _child = None
 
 def _die_with_parent():  # pragma: no cover - runs in the child between fork and exec
     """The step gets SIGTERM when reproduce dies, even by SIGKILL (Linux prctl PR_SET_PDEATHSIG), so a
-    killed study leaves no orphaned tuning run behind that a second invocation would race."""
+    killed study leaves no orphaned tuning run behind that a second invocation would race.
+    """
     try:
         import ctypes
 
@@ -191,7 +193,8 @@ def _die_with_parent():  # pragma: no cover - runs in the child between fork and
 
 def run(cmd, what, cwd, stdout_file=None):
     """Run a step in a process group of its own, its output on ours (stdout into ``stdout_file`` when
-    given: evaluate's tables and JSON line); StepFailed on a non-zero exit."""
+    given: evaluate's tables and JSON line); StepFailed on a non-zero exit.
+    """
     global _child
     log(f"{what}: {' '.join(map(str, cmd))}" + (f" > {rel(stdout_file, cwd)}" if stdout_file else ""))
     t0 = time.monotonic()
@@ -219,7 +222,8 @@ def run(cmd, what, cwd, stdout_file=None):
 def stop_child(child, grace_s=3.0):
     """SIGINT to the step's process group, SIGKILL after ``grace_s`` (tune's checkpoint is atomic, so a
     killed step loses at most its iteration in flight); reproduce itself ends within 5 s
-    (manipulator_common.runtime.GRACE_S)."""
+    (manipulator_common.runtime.GRACE_S).
+    """
     if child is None:
         return
     for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGKILL, 1.0)):
@@ -287,6 +291,7 @@ def tuned(d: Path, c, s, cfg, bounds_file="") -> bool:
 def _check_box(d: Path, c, cfg, bounds_file=""):
     """Refuse a tuning directory made with another search box (the bounds changed since)."""
     import yaml
+
     from nn_pid_controller.bounds import controller_search_space
 
     f = d / "config.yaml"
@@ -339,7 +344,8 @@ def median_seed(cfg, c, seeds, widen=False) -> int:
 
 def widen_end(lo: float, hi: float, end: str) -> tuple:
     """The range with ``end`` ('lo'/'hi') moved to double its size: hi -> 2 hi (hi > 0), lo -> 2 lo
-    (lo < 0), lo -> lo / 2 (lo > 0), hi -> hi / 2 (hi < 0); an end at 0 moves by the range's width."""
+    (lo < 0), lo -> lo / 2 (lo > 0), hi -> hi / 2 (hi < 0); an end at 0 moves by the range's width.
+    """
     w = hi - lo
     if end == "hi":
         return lo, (2 * hi if hi > 0 else hi / 2 if hi < 0 else hi + w)

@@ -82,7 +82,8 @@ class Run:
 
     def value(self, scenario: str, what: str = "itse") -> float:
         """ITSE (or another scalar metric) of a scenario; ``training`` = train_ic1 + train_ic2; a
-        diverged episode is +inf (it ranks last whatever its partial ITSE). NaN where missing."""
+        diverged episode is +inf (it ranks last whatever its partial ITSE). NaN where missing.
+        """
         if scenario == "training":
             parts = [self.value(s, what) for s in ("train_ic1", "train_ic2")]
             return float(sum(parts))
@@ -156,7 +157,8 @@ class StudyResults:
 
     def median_run(self, controller: str) -> Run:
         """The run of the median training cost (``best_cost``); with an even number of seeds the
-        lower of the two middle runs; ties by seed."""
+        lower of the two middle runs; ties by seed.
+        """
         return median_run(self.of(controller))
 
     def to_dict(self) -> dict:
@@ -356,7 +358,8 @@ def load_eval(path: Path) -> dict:
 def run_from_files(tune_dir: Path, eval_file: Path | None, gains_file: str = "") -> Run:
     """A :class:`Run` from a tuning directory (``result.json``, ``best_gains.yaml``, ``history.csv``,
     ``config.yaml``) and the evaluation of its gains. ``x`` is read from ``best_gains.yaml`` (parameter
-    units, what the controller node loads); the bounds and their kinds from the run's bounds file."""
+    units, what the controller node loads); the bounds and their kinds from the run's bounds file.
+    """
     from nn_pid_controller.bounds import controller_search_space
     from nn_pid_controller.gains import load_gains
 
@@ -408,7 +411,8 @@ def assemble(study_dir, controllers=None, seeds=None, study: dict | None = None,
     """Collect every finished, evaluated run of ``study_dir`` (``tune/<c>_seed<k>/`` with a
     ``result.json``, ``eval/<c>_seed<k>.json``) into a :class:`StudyResults`. ``gains_file_of(run)``
     names the committed gains file of a run (default: the tuning directory's). Paths are written
-    relative to ``rel_to`` where they lie below it."""
+    relative to ``rel_to`` where they lie below it.
+    """
     d = Path(study_dir)
     tune = d / "tune"
     if not tune.is_dir():
@@ -488,7 +492,8 @@ def verify_itse(results: StudyResults, controllers=None, rtol: float = 1e-9, run
     ITSE with the stored one to ``rtol`` relative (a diverged episode must be stored as diverged).
     Returns the mismatches as messages; an empty list means the results are what the code computes.
     The episodes end by the study's rule (``study.episode_end``: ``divergence``, or
-    ``safety_stop`` -- the first study's, which ended them at ``max_velocity`` -- when absent)."""
+    ``safety_stop`` -- the first study's, which ended them at ``max_velocity`` -- when absent).
+    """
     from cooa_tuner.engine import EpisodeEngine
     from manipulator_sim.scenarios import get_scenarios
 

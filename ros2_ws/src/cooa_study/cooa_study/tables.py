@@ -95,7 +95,8 @@ def label(name: str, ref: PaperReference) -> str:
 
 def per_seed(results: StudyResults, scenario: str, what: str = "itse", joint: int | None = None) -> dict:
     """``{controller: {seed: value}}``; ``training`` sums both training starts; a diverged episode
-    is +inf for ITSE; ``joint`` picks one entry of a per-joint metric."""
+    is +inf for ITSE; ``joint`` picks one entry of a per-joint metric.
+    """
     out = {}
     for c in results.controllers():
         vals = {}
@@ -258,7 +259,8 @@ def runs_table(results: StudyResults, ref: PaperReference) -> Table:
 
 def ranking_overview(results: StudyResults, ref: PaperReference, alpha: float = st.ALPHA) -> Table:
     """Per table: our order of medians, the orderings significant at alpha (Holm), the paper's order,
-    and what holds, is contradicted, or cannot be decided (pairs of the paper's controllers)."""
+    and what holds, is contradicted, or cannot be decided (pairs of the paper's controllers).
+    """
     header = ["Table", "scenario", "ours by median (3 NN)", "ours by median (all)", "significant orderings",
               "paper", "paper's pairwise orderings: hold / contradicted / undecided"]
     rows, verdicts = [], {}
@@ -284,7 +286,8 @@ def ranking_overview(results: StudyResults, ref: PaperReference, alpha: float = 
 
 def paper_verdict(pairwise: list, pt: PaperTable, ref: PaperReference) -> dict:
     """For each pair of the paper's controllers the paper orders (a better than b): 'hold' when ours is
-    significantly a < b, 'contradicted' when significantly b < a, else 'undecided'."""
+    significantly a < b, 'contradicted' when significantly b < a, else 'undecided'.
+    """
     out = {"hold": [], "contradicted": [], "undecided": []}
     by_pair = {frozenset((p.a, p.b)): p for p in pairwise}
     nn = [c for c in ref.controllers]

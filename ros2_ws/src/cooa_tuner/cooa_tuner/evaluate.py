@@ -1,6 +1,6 @@
-"""``ros2 run cooa_tuner evaluate``: metrics of a gains file on named scenarios.
+r"""``ros2 run cooa_tuner evaluate``: metrics of a gains file on named scenarios.
 
-    ros2 run cooa_tuner evaluate --ros-args -p gains_file:=runs/nn_pipd/best_gains.yaml \\
+    ros2 run cooa_tuner evaluate --ros-args -p gains_file:=runs/nn_pipd/best_gains.yaml \
         -p scenarios:="[initial_condition, disturbance, mass_change, all]" -p backend:=engine
 
 Backends:
@@ -32,10 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
-from manipulator_sim import topics
-from manipulator_sim.lockstep import STATE_WIRE, stamp_ns
-from manipulator_sim.dynamics import ArmParams, divergence_velocity
 from manipulator_common.parameters import ConfigError, Param, ParameterTable
+from manipulator_sim import topics
+from manipulator_sim.dynamics import ArmParams, divergence_velocity
+from manipulator_sim.lockstep import STATE_WIRE
 from manipulator_sim.scenarios import EVALUATION_SCENARIOS, get_scenarios
 from nn_pid_controller.gains import load_gains
 
@@ -83,7 +83,8 @@ def _finite(a) -> list:
 def _episode_dict(name, cost, itse, itse_j, c0, emax, diverged, steps, t, err, monitor, h,
                   max_velocity):
     """One scenario's result (the JSON of ``evaluate``); ``monitor`` = (peak_velocity,
-    peak_torque, saturated_share, limit_step, limit_joint) as :class:`BatchResult` holds them."""
+    peak_torque, saturated_share, limit_step, limit_joint) as :class:`BatchResult` holds them.
+    """
     k = int(steps)
     rise, over, settle = time_response(t[:k], err[:k])
     peak_v, peak_tau, sat, limit_step, limit_joint = monitor
@@ -124,7 +125,8 @@ def run(gains_file, scenarios=DEFAULT_SCENARIOS, backend="engine", arm_params_fi
         scenarios_file="", rho=RHO) -> dict:
     """``evaluate`` as a function: validates the arguments as the node validates its parameters and
     returns the JSON document (``output`` also writes it). The graph backend starts its own rclpy
-    context and node."""
+    context and node.
+    """
     values = EVALUATE_PARAMETERS.validate({"gains_file": str(gains_file), "scenarios": list(scenarios),
                                            "backend": backend, "arm_params_file": arm_params_file,
                                            "record": str(record), "output": str(output),
@@ -342,9 +344,14 @@ class EvaluateNode(Node):
             ended = spin_until(lambda: len(records) == n, timeout or (60.0 + n * 0.005), "running the episode")
             if ended is not None:
                 # a node ended before all n steps: the messages already sent may still be in flight
-                drain_end = time.monotonic() + 1.0
-                while time.monotonic() < drain_end and len(records) < n:
+                # (the controller's reliable writer keeps them; a busy machine delivers them late):
+                # read on while they keep coming, until 5 s pass without one
+                last, quiet_end = len(records), time.monotonic() + 5.0
+                while time.monotonic() < quiet_end and len(records) < n:
+                    STOP.check()
                     ex.spin_once(timeout_sec=0.05)
+                    if len(records) != last:
+                        last, quiet_end = len(records), time.monotonic() + 5.0
                 if ended is plant and plant.returncode == 1:
                     diverged = True          # exit_on_done: the plant diverged (its log says at which step)
                 elif len(records) < n:

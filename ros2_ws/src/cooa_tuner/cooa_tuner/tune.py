@@ -1,9 +1,9 @@
-"""``ros2 run cooa_tuner tune``: tune a controller with COOA or CMA-ES, every evaluation through
+r"""``ros2 run cooa_tuner tune``: tune a controller with COOA or CMA-ES, every evaluation through
 episode servers.
 
-    ros2 run cooa_tuner tune --ros-args -p controller:=nn_pipd -p population:=100 -p iterations:=500 \\
+    ros2 run cooa_tuner tune --ros-args -p controller:=nn_pipd -p population:=100 -p iterations:=500 \
         -p seed:=1 -p output_dir:=runs/nn_pipd
-    ros2 run cooa_tuner tune --ros-args -p controller:=nn_pipd -p optimizer:=cmaes \\
+    ros2 run cooa_tuner tune --ros-args -p controller:=nn_pipd -p optimizer:=cmaes \
         -p max_evaluations:=50000 -p cma_popsize:=32 -p seed:=1 -p output_dir:=runs/nn_pipd_cma
 
 Writes into ``output_dir``: ``config.yaml`` (the fully resolved configuration), ``history.csv`` (best
@@ -46,11 +46,16 @@ from pathlib import Path
 
 import numpy as np
 
-from manipulator_sim.dynamics import ArmParams
 from manipulator_common.parameters import ConfigError, Param, ParameterTable
+from manipulator_sim.dynamics import ArmParams
 from manipulator_sim.scenarios import TRAINING_SCENARIOS, get_scenarios, scenarios_yaml
 from nn_pid_controller.bounds import SearchSpace, controller_search_space
-from nn_pid_controller.controllers import CONTROLLERS, DEFAULT_DERIVATIVE_START, DERIVATIVE_START, get_spec
+from nn_pid_controller.controllers import (
+    CONTROLLERS,
+    DEFAULT_DERIVATIVE_START,
+    DERIVATIVE_START,
+    get_spec,
+)
 
 from .cmaes import CmaEs, CmaOptions
 from .cooa import Coot, CootOptions
@@ -82,7 +87,8 @@ def _coot_parameters() -> list:
 
 def _cma_parameters() -> list:
     """One tune parameter per CMA-ES option (:class:`~cooa_tuner.cmaes.CmaOptions`), ``cma_*``
-    (the budget is ``max_evaluations``, shared with COOA's)."""
+    (the budget is ``max_evaluations``, shared with COOA's).
+    """
     out = []
     for f in CmaOptions.fields():
         if f.name == "max_evaluations":
@@ -176,7 +182,8 @@ TuneConfig = TUNE_PARAMETERS.config_class("TuneConfig", base=_TuneDerived)
 @dataclass
 class TuningSetup:
     """Everything a run's configuration resolves to: the search space, the objective (definition,
-    digest, the request fields servers need) and the configuration digest."""
+    digest, the request fields servers need) and the configuration digest.
+    """
 
     spec: object
     space: SearchSpace
@@ -264,7 +271,8 @@ def make_optimizer(cfg: TuneConfig, fun, space: SearchSpace):
 def run_tuning(cfg: TuneConfig, evaluate, log=print, on_iteration=None, setup: TuningSetup | None = None):
     """COOA or CMA-ES with checkpoints. ``evaluate(X) -> costs`` evaluates a batch of parameter
     vectors (rows, parameter units); ``on_iteration(row)`` is called after every iteration with the
-    row just appended to ``progress.jsonl``. Returns the final result dict. Pure Python (no rclpy)."""
+    row just appended to ``progress.jsonl``. Returns the final result dict. Pure Python (no rclpy).
+    """
     setup = setup or resolve(cfg)
     space = setup.space
     out = Path(cfg.output_dir)
@@ -394,7 +402,8 @@ def _write_gains(path, cfg, x, cost, iteration):
 
 def default_command(cfg) -> str:
     """The command line that reproduces the run: the main parameters, then every other parameter that
-    differs from its default."""
+    differs from its default.
+    """
     defaults = TUNE_PARAMETERS.defaults()
     main = ("controller", "population", "iterations", "seed", "output_dir")
     d = cfg.as_dict()
@@ -418,7 +427,8 @@ from .batch_client import BatchClient, EvaluationError, Interrupted, NoServers  
 class TunerNode(Node):
     """The tuner: parameters, the episode-server client, the live progress topic, an in-process server
     on demand. :meth:`run` tunes (blocking, in the calling thread) while an executor thread serves the
-    node's callbacks."""
+    node's callbacks.
+    """
 
     def __init__(self, **kwargs):
         super().__init__("cooa_tuner", **kwargs)
