@@ -21,7 +21,8 @@ Steps (a progress line for each; every step is resumable and skipped when its ou
 5. **results** -- ``<STUDY>/results.json`` (one row per run: x, bounds and their kinds, ITSE and sign
    changes per scenario as ``evaluate`` computed them, bound hits, history, wall time), the gains of
    every run as ``<STUDY>/gains/<controller>_seed<k>.yaml`` and, at the paper's scale, each
-   controller's median-seed gains into ``cooa_tuner/config/tuned/<controller>.yaml``;
+   controller's median-seed gains into ``cooa_tuner/config/tuned/<controller>.yaml`` (except
+   where that file is a realtime default, ``realtime_default`` in its header);
 6. **report** -- ``ros2 run cooa_study report <STUDY>/results.json -o <DOCS>``.
 
 At the paper's scale ``<STUDY>`` is ``docs/study`` and ``<DOCS>`` is ``docs`` (the committed study);
@@ -423,6 +424,16 @@ def widen_verdict(c, base_runs, wrun, results, tables_ref, widened) -> dict:
 # Results and gains
 # ----------------------------------------------------------------------------------------------
 
+def is_realtime_default(path: Path) -> bool:
+    """True for an installed gains file marked ``realtime_default`` (tuned for the realtime loop,
+    README "The realtime loop"): the study's median seed does not replace it.
+    """
+    from nn_pid_controller.gains import read_header
+
+    header = read_header(path) if path.is_file() else None
+    return bool(isinstance(header, dict) and header.get("realtime_default"))
+
+
 def save_run_gains(run, src: Path, dst: Path, extra_header: dict):
     """Copy a run's gains (``save_gains``, loadable by the controller node) with a header."""
     from nn_pid_controller.gains import load_gains, save_gains
@@ -616,6 +627,10 @@ def _main(args) -> int:
             tuned_dir.mkdir(parents=True, exist_ok=True)
             for c in cfg["controllers"]:
                 mr = res.median_run(c)
+                if is_realtime_default(tuned_dir / f"{c}.yaml"):
+                    log(f"kept {rel(tuned_dir / (c + '.yaml'), root)}: a realtime default (the median "
+                        f"seed {mr.seed} is {rel(gdir / f'{c}_seed{mr.seed}.yaml', root)})")
+                    continue
                 save_run_gains(mr, tune_dir(cfg, c, mr.seed) / "best_gains.yaml", tuned_dir / f"{c}.yaml",
                                {"study": rel(cfg["study"], root), "median_of_seeds": cfg["seeds"],
                                 "median_seed": mr.seed, "reproduced_by": "ros2 run cooa_study reproduce"})

@@ -1,8 +1,9 @@
-"""The gains a realtime loop gets (README "The realtime loop"): the committed realtime PID holds
-through the loop model (a one-step delay, late answers, jittered stamps) below the plant's safety
-limit, where the paper-objective PID of the study has no delay margin; and its file says how it was
-tuned. The batch engine evaluates the loop model exactly as a lockstep plant plays it
-(test_graph_vs_engine.py), so this is what the loop does to the controller, without the scheduler.
+"""The gains a realtime loop gets (README "The realtime loop"): the PID a user runs
+(config/tuned/pid.yaml, a realtime default) holds through the loop model (a one-step delay, late
+answers, jittered stamps) below the plant's safety limit, where the study's median-seed PID (paper
+objective) has no delay margin; and its file says how it was tuned. The batch engine evaluates
+the loop model exactly as a lockstep plant plays it (test_graph_vs_engine.py), so this is what the
+loop does to the controller, without the scheduler.
 """
 from pathlib import Path
 
@@ -14,8 +15,9 @@ from manipulator_sim.scenarios import LOOP_SCENARIOS
 from nn_pid_controller.gains import load_gains
 
 CONFIG = Path(__file__).resolve().parents[1] / "cooa_tuner" / "config"
-REALTIME_PID = CONFIG / "realtime" / "pid.yaml"
-STUDY_PID = CONFIG / "tuned" / "pid.yaml"
+ROOT = Path(__file__).resolve().parents[4]
+REALTIME_PID = CONFIG / "tuned" / "pid.yaml"
+STUDY_PID = ROOT / "docs" / "study" / "gains" / "pid_seed3.yaml"     # the study's median seed
 LIMIT = 100.0          # the plant's max_velocity (rad/s)
 SCENARIOS = ("train_ic1", "train_ic2", "nominal", *LOOP_SCENARIOS)
 
@@ -50,9 +52,12 @@ def test_the_study_pid_has_no_delay_margin():
 def test_the_realtime_file_records_its_training():
     g = load_gains(str(REALTIME_PID))
     assert g.controller == "pid"
-    text = REALTIME_PID.read_text()
-    for s in ("train_ic1_loop", "train_ic2_loop", "realtime_scenarios.yaml"):
-        assert s in text, s
+    header = g.metadata["header"]
+    assert header["realtime_default"] is True
+    assert header["study_median_seed"] == "docs/study/gains/pid_seed3.yaml"
+    assert header["training_scenarios"] == ["train_ic1", "train_ic2", "train_ic1_loop",
+                                            "train_ic2_loop"]
+    assert "realtime_scenarios.yaml" in header["command"]
 
 
 @pytest.mark.parametrize("name", ["train_ic1_loop", "train_ic2_loop"])

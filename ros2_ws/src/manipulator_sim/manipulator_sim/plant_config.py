@@ -56,6 +56,10 @@ PLANT_PARAMETERS = ParameterTable([
           "stopped or went away) the plant says so once; realtime pauses the simulation (the state holds, "
           "published at the rate; a held torque would spin the arm up) until commands come back, lockstep "
           "keeps waiting", range=(0.0, math.inf), exclusive_low=True),
+    Param("max_command_age", "integer", 5, "realtime: wait (the state at the rate), instead of "
+          "stepping, while the held stamped command answers a state more than this many steps old: a "
+          "starved controller slows simulated time (waited_steps) instead of steering blind; 0 = never",
+          range=(0, 100000)),
     Param("timing_period_s", "double", 1.0, "period of /plant/timing and /diagnostics (s)",
           range=(0.0, math.inf), exclusive_low=True),
     Param("diagnostics", "bool", True, "publish the step loop's status on /diagnostics"),

@@ -81,6 +81,7 @@ class PlantNode(Node):
         self._tau_applied = np.zeros(3)
         self._held = (0.0, 0.0, 0.0)
         self._held_stamp = -1          # realtime: stamp of the state the held command answers
+        self.waited = 0                # realtime: periods not stepped (max_command_age)
         self._k = 0
         self._epoch_ns = None          # realtime: the episode clock's start (stamp = epoch + k h)
         self._state = WAITING          # both modes: no integration before the first valid command
@@ -310,12 +311,25 @@ class PlantNode(Node):
         """One period of the realtime loop (step thread)."""
         with self._lock:
             if self._state == RUNNING:
+                if self._answer_too_old():     # wait for the answer, the state at the rate
+                    self.waited += 1
+                    self.stats.break_chain()
+                    self._publish_state()
+                    return
                 self.stats.record(now_ns)
                 self._step(self._held)
             else:
                 self.stats.break_chain()
                 if self._state == WAITING:  # the state, at the rate, until a command
                     self._publish_state()
+
+    def _answer_too_old(self) -> bool:
+        """``max_command_age`` > 0 and the held stamped command answers a state more than that
+        many steps before the current one. The caller holds the lock.
+        """
+        age = self.cfg.max_command_age
+        return bool(age and self._held_stamp >= 0
+                    and self._stamp_now - self._held_stamp > age * self._h_ns)
 
     # -- callbacks -----------------------------------------------------------------------------
     def _reject(self, why: str) -> None:
@@ -510,6 +524,7 @@ class PlantNode(Node):
             "mean_period_ms": f"{m.mean_period_ms:.4f}", "p99_period_ms": f"{m.p99_period_ms:.4f}",
             "max_period_ms": f"{m.max_period_ms:.4f}", "overruns": m.overruns,
             "resyncs": self._loop.resyncs if self._loop is not None else 0,
+            "waited_steps": self.waited,
             "accepted_commands": self.accepted, "rejected_commands": self.rejected,
             "outdated_commands": self.outdated, "stale_commands": self.matcher.stale,
             "ignored_commands": self.matcher.ignored, "resends": self.resends,

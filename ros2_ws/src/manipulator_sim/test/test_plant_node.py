@@ -225,7 +225,7 @@ def test_command_matcher_rules():
 
 def test_parameter_table_is_complete_and_described():
     names = PLANT_PARAMETERS.names()
-    assert len(names) == len(set(names)) == 24
+    assert len(names) == len(set(names)) == 25
     assert all(p.description for p in PLANT_PARAMETERS)
     changeable = {p.name for p in PLANT_PARAMETERS if not p.read_only}
     assert changeable == {"torque_limit", "max_velocity"}
@@ -537,3 +537,50 @@ def test_realtime_holds_command_rejects_bad_and_stops_on_sigterm(log_dir, record
     finally:
         p.stop()
         c.close()
+
+
+def _stamp(ns: int):
+    from builtin_interfaces.msg import Time
+
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+@pytest.mark.parametrize("max_age", [5, 0])
+def test_realtime_waits_for_a_starved_controller(log_dir, max_age):
+    """max_command_age: a realtime plant whose held stamped command answers a state more than that
+    many steps old stops stepping and publishes its state at the rate until the answer comes
+    (simulated time slows: a starved controller does not steer blind); 0 keeps stepping.
+    """
+    p = H.PlantProcess({"mode": "realtime", "rate_hz": RATE, "command_timeout_s": 60.0,
+                        "marker_rate_hz": 0.0, "max_command_age": max_age}, log_dir,
+                       f"starved{max_age}", namespace=f"/starved{max_age}")
+    c = H.PlantClient(f"starved_client{max_age}", namespace=f"/starved{max_age}")
+    try:
+        assert c.wait_for_state(0) is not None, p.stderr()
+        c.expect_matched(logs=[p])
+        # answer the newest state, as a controller does, until the plant integrates; then silence
+        end, answered = time.monotonic() + H.WAIT_S, -1
+        while not any(s[3].any() for s in c.states):
+            assert time.monotonic() < end, f"the plant did not start stepping\n{H.logs_of(p)}"
+            if c.states[-1][0] > answered:
+                answered = c.states[-1][0]
+                c.send([0.01, 0.0, 0.0], stamp=_stamp(answered))
+            c.spin_for(0.005)
+        c.spin_for(1.0)
+        newest = max(s[0] for s in c.states)
+        steps = round((newest - answered) / (1e9 / RATE))
+        if max_age:
+            # at most max_age + 1 steps past the last answer (fewer when that answer reached the
+            # plant after it had stepped on from an earlier one), then it waits
+            assert 1 <= steps <= max_age + 1, steps
+            n = len(c.states)
+            c.spin_for(0.3)
+            assert len(c.states) > n + 50 and {s[0] for s in c.states[n:]} == {newest}, \
+                "not the same state at the rate while waiting"
+            c.send([0.0, 0.0, 0.0], stamp=_stamp(newest))     # the answer comes: it steps again
+            c.expect(lambda: c.states[-1][0] > newest, "no step after the answer", logs=[p])
+        else:
+            assert steps > 500, steps                         # a second of steps, never waiting
+    finally:
+        c.close()
+        assert p.stop() == 0

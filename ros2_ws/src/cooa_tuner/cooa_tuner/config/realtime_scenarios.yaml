@@ -19,3 +19,16 @@ scenarios:
     delay_steps: 1
     miss_rate: 0.3
     loop_seed: 12
+  # a busy 2-core machine (measured with tools/loop_trace beside a paper-scale tune: about half of
+  # the commands a step or more late, a tail of 10-40 steps): one step late, and with probability
+  # 0.7 each further step late again (runs of up to 64)
+  train_ic1_busy:
+    initial_position: [-0.15, -0.85, -1.15]
+    delay_steps: 1
+    miss_rate: 0.7
+    loop_seed: 21
+  train_ic2_busy:
+    initial_position: [0.15, -0.55, -0.85]
+    delay_steps: 1
+    miss_rate: 0.7
+    loop_seed: 22

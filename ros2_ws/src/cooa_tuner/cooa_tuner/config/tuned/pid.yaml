@@ -2,37 +2,37 @@
 # 4 parameters per joint, 12 in all. Load with
 #   ros2 run nn_pid_controller controller --ros-args --params-file <this file>
 # or -p gains_file:=<this file>.
-#   tuned_by: cooa_tuner tune
+#   tuned_by: cooa_tuner tune (coot)
 #   controller: pid
-#   seed: 3
+#   seed: 1
 #   population: 100
 #   iterations: 500
+#   budget: 50000
 #   iteration: 500
-#   training_scenarios: ['train_ic1', 'train_ic2']
-#   training_cost: 9.772571421774382e-06
-#   command: ros2 run cooa_tuner tune --ros-args -p controller:=pid -p population:=100 -p iterations:=500 -p seed:=3 -p output_dir:=runs/reproduce/tune/pid_seed3 -p record:=false
-#   study: docs/study
-#   median_of_seeds: [1, 2, 3, 4, 5]
-#   median_seed: 3
-#   reproduced_by: ros2 run cooa_study reproduce
-# header: {"tuned_by": "cooa_tuner tune", "controller": "pid", "seed": 3, "population": 100, "iterations": 500, "iteration": 500, "training_scenarios": ["train_ic1", "train_ic2"], "training_cost": 9.772571421774382e-06, "command": "ros2 run cooa_tuner tune --ros-args -p controller:=pid -p population:=100 -p iterations:=500 -p seed:=3 -p output_dir:=runs/reproduce/tune/pid_seed3 -p record:=false", "study": "docs/study", "median_of_seeds": [1, 2, 3, 4, 5], "median_seed": 3, "reproduced_by": "ros2 run cooa_study reproduce"}
+#   training_scenarios: ['train_ic1', 'train_ic2', 'train_ic1_loop', 'train_ic2_loop']
+#   training_cost: 4.033219287674636e-05
+#   command: ros2 run cooa_tuner tune --ros-args -p controller:=pid -p population:=100 -p iterations:=500 -p seed:=1 -p output_dir:=runs/realtime/pid -p record:=false -p scenarios_file:=ros2_ws/src/cooa_tuner/cooa_tuner/config/realtime_scenarios.yaml -p "scenarios:=[train_ic1,train_ic2,train_ic1_loop,train_ic2_loop]"
+#   realtime_default: True
+#   why: the study's median seed (docs/study/gains/pid_seed3.yaml) has no delay margin and trips the plant's safety limit in a realtime loop (README: The realtime loop)
+#   study_median_seed: docs/study/gains/pid_seed3.yaml
+# header: {"tuned_by": "cooa_tuner tune (coot)", "controller": "pid", "seed": 1, "population": 100, "iterations": 500, "budget": 50000, "iteration": 500, "training_scenarios": ["train_ic1", "train_ic2", "train_ic1_loop", "train_ic2_loop"], "training_cost": 4.033219287674636e-05, "command": "ros2 run cooa_tuner tune --ros-args -p controller:=pid -p population:=100 -p iterations:=500 -p seed:=1 -p output_dir:=runs/realtime/pid -p record:=false -p scenarios_file:=ros2_ws/src/cooa_tuner/cooa_tuner/config/realtime_scenarios.yaml -p \"scenarios:=[train_ic1,train_ic2,train_ic1_loop,train_ic2_loop]\"", "realtime_default": true, "why": "the study's median seed (docs/study/gains/pid_seed3.yaml) has no delay margin and trips the plant's safety limit in a realtime loop (README: The realtime loop)", "study_median_seed": "docs/study/gains/pid_seed3.yaml"}
 /**:
   ros__parameters:
     controller: pid
     derivative_start: first_error
     gains:
       joint1:
-        p: 12559.159657824583
-        i: 0.0012590739531111019
-        d: 144.8188645178223
-        i_clamp: 306698.21034399903
+        p: 3904.634016040652
+        i: 2.786182073795841
+        d: 78.3882708222335
+        i_clamp: 533967.1948102439
       joint2:
-        p: 19844.39605444716
-        i: 1.2237034724596196
-        d: 376.3898696011352
-        i_clamp: 741763.4738088896
+        p: 4317.336621690302
+        i: 2.137191708103879
+        d: 111.18834516633727
+        i_clamp: 483553.2136413349
       joint3:
-        p: 197674.96648858293
-        i: 4.019517939753996
-        d: 612.2645363481308
-        i_clamp: 396238.4612402949
+        p: 18284.61498498983
+        i: 149.8504711407886
+        d: 133.19851684546805
+        i_clamp: 608521.9608067488
