@@ -108,12 +108,7 @@ def mann_whitney(x, y) -> TestResult:
     """
     from scipy import stats
 
-    x = np.asarray([float(v) for v in x], float)
-    y = np.asarray([float(v) for v in y], float)
-    if np.isnan(x).any() or np.isnan(y).any():
-        raise ValueError("mann_whitney: NaN values (missing results) cannot be tested")
-    if x.size == 0 or y.size == 0:
-        raise ValueError("mann_whitney: both samples need at least one value")
+    x, y = _samples(x, y, "mann_whitney")
     u = u_statistic(x, y)
     pooled = np.concatenate([x, y])
     ties = np.unique(pooled).size < pooled.size
@@ -269,13 +264,14 @@ def mann_whitney_exact(x, y) -> TestResult:
                       "exact Mann-Whitney U (permutation distribution, midranks)", x.size, y.size)
 
 
-def _samples(x, y):
+def _samples(x, y, name: str = "rank test"):
+    """Both samples as float arrays; NaN (a missing result) or an empty sample is refused."""
     x = np.asarray([float(v) for v in x], float)
     y = np.asarray([float(v) for v in y], float)
     if np.isnan(x).any() or np.isnan(y).any():
-        raise ValueError("rank test: NaN values (missing results) cannot be tested")
+        raise ValueError(f"{name}: NaN values (missing results) cannot be tested")
     if x.size == 0 or y.size == 0:
-        raise ValueError("rank test: both samples need at least one value")
+        raise ValueError(f"{name}: both samples need at least one value")
     return x, y
 
 
