@@ -62,8 +62,11 @@ PLANT = ["manipulator_sim", "plant", "--ros-args", "-p", "rt_priority:=0", "-p",
 # 26 rad/s loop can go unstable with tens of milliseconds of delay
 GENTLE = [a for j in ("joint1", "joint2", "joint3")
           for a in ("-p", f"gains.{j}.p:=100.0", "-p", f"gains.{j}.i:=0.0", "-p", f"gains.{j}.d:=20.0")]
+# normal scheduling, as the plant's (rt_priority 0): the faults are under test, not the scheduler; a
+# SCHED_FIFO controller beside a normally scheduled plant once never answered its new episode within 60 s
+# in a fresh-clone run beside the confirmatory study and realtime loop_trace runs (both FIFO too)
 CONTROLLER = ["nn_pid_controller", "controller", "--ros-args", "-p", "controller:=pid", "-p", "state_timeout_s:=0.5",
-              *GENTLE]
+              "-p", "rt_priority:=0", *GENTLE]
 
 
 def steps_of(client, timeout=H.WAIT_S, nodes=()):
