@@ -186,9 +186,14 @@ def render(an: cf.Analysis, ref: PaperReference, out: Path, fig: Path | None = N
          "This is the **confirmatory** study: its tests, families and verdict rules were fixed "
          "in the protocol before the runs. The five-seed study of `docs/report.md` is "
          "**exploratory** (it suggested the questions; its p-values confirm nothing).", ""]
+    if an.results.study.get("complete") is False or an.missing:
+        L += [f"> **Interim report: {len(an.results.runs)} of "
+              f"{an.results.study.get('runs_planned', '?')} runs.** The study is not complete; "
+              "with fewer seeds the tests have less power, so verdicts here may still change and "
+              "none of them is the study's answer.", ""]
     for section in (answers_section, run_section, method_section, tables_section,
                     controller_or_tuner_section, nn_vs_pid_section, loop_section, peaks_section,
-                    mass_section, bounds_section):
+                    median_runs_section, mass_section, bounds_section):
         L += section(an, n, out)
     if fig is not None:
         L += ["## Figure", "", "Training cost J of every run per controller and tuner (log "
@@ -739,6 +744,43 @@ def mass_section(an: cf.Analysis, n: Names, out) -> list:
                             f"{_dir_txt(m.mass, n)}, {effect(m.mass, holm=False)})" for m in moved)
            if moved else "."), ""]
     return L
+
+
+# --- the median runs ---------------------------------------------------------------------------
+
+def median_runs_section(an: cf.Analysis, n: Names, out) -> list:
+    """Per controller, tuner and arm the median run: its seed, cost, gains file, its highest
+    joint speed over every scenario and the scenarios where it crossed the safety limit.
+    """
+    rows = []
+    arms = [cf.DEFAULT_ARM] + ([cf.MASS_ARM] if any(r.arm == cf.MASS_ARM
+                                                    for r in an.results.runs) else [])
+    for arm in arms:
+        tuners = an.protocol.tuners if arm == cf.DEFAULT_ARM else [an.protocol.mass_set.tuner]
+        for t in tuners:
+            for c in an.protocol.controllers:
+                r = an.results.median_run(c, t, arm)
+                if r is None:
+                    continue
+                peak, where = -math.inf, "-"
+                for s, e in r.episodes.items():
+                    v = max((x for x in e.peak_velocity if math.isfinite(x)), default=math.nan)
+                    if v > peak:
+                        peak, where = v, s
+                over = [s for s, e in r.episodes.items() if e.over_limit]
+                div = [s for s, e in r.episodes.items() if e.diverged]
+                rows.append([n.c(c), n.t(t), arm, str(r.seed), f"{r.training_cost:.4g}",
+                             f"[`{Path(r.gains_file).name}`]({_relto(r.gains_file, out)})",
+                             f"{peak:.3g} ({where})" if math.isfinite(peak) else "-",
+                             ", ".join(over) or "none", ", ".join(div) or "none"])
+    return ["## The median runs and their gains", "",
+            "Per controller and tuner the run of the median training cost (of an even count the "
+            "lower middle one): its gains file, its highest joint speed over all scenarios and "
+            "where, and the scenarios on which it crossed the safety limit max_velocity or "
+            "diverged. `test_confirmatory_honesty.py` re-evaluates exactly these runs.", ""] + \
+        md_table(Table(["controller", "tuner", "arm", "seed", "training cost J", "gains",
+                        "peak |velocity| rad/s (scenario)", "over max_velocity on",
+                        "diverged on"], rows)) + [""]
 
 
 # --- bound hits --------------------------------------------------------------------------------

@@ -301,6 +301,13 @@ class ConfirmResults:
     def values(self, controller: str, tuner: str, endpoint: str, arm: str = DEFAULT_ARM) -> list:
         return [r.value(endpoint) for r in self.group(controller, tuner, arm)]
 
+    def median_run(self, controller: str, tuner: str, arm: str = DEFAULT_ARM):
+        """The run of the median training cost (the lower middle one of an even count; ties by
+        seed), or None where the group is empty.
+        """
+        runs = sorted(self.group(controller, tuner, arm), key=lambda r: (r.training_cost, r.seed))
+        return runs[(len(runs) - 1) // 2] if runs else None
+
     def missing(self, protocol: Protocol) -> list:
         """The runs the protocol asks for and the file lacks: ``(controller, tuner, seed, arm)``."""
         have = {(r.controller, r.tuner, r.seed, r.arm) for r in self.runs}

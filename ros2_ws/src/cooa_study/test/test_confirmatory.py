@@ -196,7 +196,7 @@ def test_report_run_facts(report):
     assert "synthetic deviation: nothing happened" in md
     assert "seeds 101-110" in md and "seeds 201-205" in md
     assert "**divergence**" in md
-    assert "Every run the protocol asks for is in the file." in md
+    assert "Every run the protocol asks for is in the file." in md and "Interim" not in md
     assert "restarts median 2 [2, 2]" in md
     assert "tuning 2 h 00 min 00 s" in md
     assert "(for 10 against 10 seeds c = 23, confidence 0.9567)" in md
@@ -221,6 +221,19 @@ def test_report_loop_peaks_limit_mass_bounds(report):
     assert _row(md, "| PID (baseline) | CMA-ES | 3 |").endswith("| 15.0% | 1 of 10 |")
 
 
+def test_report_median_runs(report):
+    # the training cost rises with the seed: the median (lower middle) of 101-110 is 105, of the
+    # mass set's 201-205 it is 203; pid diverges on initial_condition at 1000 rad/s on joint3
+    row = _row(report, "| PID (baseline) | COOA | default | 105 |")
+    assert row.startswith("| PID (baseline) | COOA | default | 105 | 1.038e-05 | "
+                          "[`pid_coot_seed105.yaml`](")
+    assert row.endswith("gains/pid_coot_seed105.yaml) | 1e+03 (initial_condition) | "
+                        "initial_condition | initial_condition |")
+    assert _row(report, "| NN-PIPD | CMA-ES | default | 105 |").endswith(
+        "| 5 (train_ic1) | none | none |")
+    assert "| ELNN-PID | COOA | 1kg | 203 |" in report
+
+
 def test_missing_runs_and_changed_protocol(tmp_path, doc):
     d = json.loads(json.dumps(doc))
     d["runs"] = [r for r in d["runs"] if r["key"] != "nn_pid_cmaes_seed105"]
@@ -231,6 +244,7 @@ def test_missing_runs_and_changed_protocol(tmp_path, doc):
     md = (tmp_path / "out" / "report.md").read_text()
     assert "**Missing runs** (1; their comparisons use the seeds there are): " \
         "nn_pid_cmaes_seed105" in md
+    assert "> **Interim report: 99 of ? runs.**" in md
     assert "differs from the one this report tests by" in md and "in: alpha" in md
     # 9 seeds against 10: c = 20 (P(U <= 20) <= 0.025 for 9 x 10) and the p of separation
     assert st.hl_rank_c(9, 10) == 20

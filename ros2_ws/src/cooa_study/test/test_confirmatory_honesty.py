@@ -28,14 +28,8 @@ RTOL = 1e-9
 
 def median_runs(res) -> list:
     """One run per (controller, tuner, arm): the median training cost (the lower middle one)."""
-    groups = {}
-    for r in res.runs:
-        groups.setdefault((r.controller, r.tuner, r.arm), []).append(r)
-    out = []
-    for key in sorted(groups):
-        runs = sorted(groups[key], key=lambda r: (r.training_cost, r.seed))
-        out.append(runs[(len(runs) - 1) // 2])
-    return out
+    groups = sorted({(r.controller, r.tuner, r.arm) for r in res.runs})
+    return [res.median_run(*g) for g in groups]
 
 
 def mismatches(res, runs, protocol) -> list:
