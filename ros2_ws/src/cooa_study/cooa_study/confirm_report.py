@@ -648,7 +648,7 @@ def loop_section(an: cf.Analysis, n: Names, out) -> list:
 
 # --- peaks and the safety limit ----------------------------------------------------------------
 
-def _peak_cell(runs, scenario, key) -> str:
+def _peak_cell(runs, scenario, key, scale=1.0) -> str:
     arr = np.array([getattr(r.episodes[scenario], key) for r in runs if scenario in r.episodes],
                    float)
     if not arr.size:
@@ -656,7 +656,7 @@ def _peak_cell(runs, scenario, key) -> str:
     with np.errstate(all="ignore"):
         med = [np.nanmedian(arr[:, j]) if np.isfinite(arr[:, j]).any() else math.nan
                for j in range(3)]
-    return " / ".join("-" if math.isnan(v) else f"{v:.3g}" for v in med)
+    return " / ".join("-" if math.isnan(v) else f"{scale * v:.3g}" for v in med)
 
 
 def exceedances(an: cf.Analysis, n: Names) -> tuple:
@@ -690,9 +690,11 @@ def peaks_section(an: cf.Analysis, n: Names, out) -> list:
     L = ["## Peak |velocity| and |torque|, and the safety limit", "",
          "Per controller and tuner, the median over the seeds of each joint's peak (joint1 / "
          "joint2 / joint3), per scenario.", ""]
-    for key, title in (("peak_velocity", "peak |joint velocity| (rad/s)"),
-                       ("peak_torque", "peak |torque command| (N m)")):
-        rows = [[n.c(c), n.t(t)] + [_peak_cell(an.results.group(c, t), s, key)
+    for key, title, scale in (("peak_velocity", "peak |joint velocity| (rad/s)", 1.0),
+                              ("peak_torque", "peak |torque command| (N m)", 1.0),
+                              ("saturated_share", "steps at the torque limit (% of the "
+                               "episode's steps)", 100.0)):
+        rows = [[n.c(c), n.t(t)] + [_peak_cell(an.results.group(c, t), s, key, scale)
                                     for s in p.evaluation_scenarios]
                 for t in p.tuners for c in p.controllers]
         L += [f"### {title}", ""]

@@ -256,6 +256,7 @@ class Episode:
     limit_time: float | None
     limit_joint: str | None
     raw: dict = field(default_factory=dict, repr=False)
+    saturated_share: tuple = (math.nan,) * 3    # per joint, the share of steps at the torque limit
 
     @property
     def value(self) -> float:
@@ -428,7 +429,8 @@ def _episode(e, name, where) -> Episode:
     if not div and not (math.isfinite(itse) and itse >= 0):
         raise ConfirmatoryInputError(f"{where}.itse must be finite and >= 0 where not diverged, "
                                      f"got {itse!r}")
-    peaks = {k: _triple(e.get(k), f"{where}.{k}") for k in ("peak_velocity", "peak_torque")}
+    peaks = {k: _triple(e.get(k), f"{where}.{k}")
+             for k in ("peak_velocity", "peak_torque", "saturated_share")}
     over = e.get("over_limit", False)
     if not isinstance(over, bool):
         raise ConfirmatoryInputError(f"{where}.over_limit must be true or false")
@@ -445,7 +447,7 @@ def _episode(e, name, where) -> Episode:
     if not _is_int(steps):
         raise ConfirmatoryInputError(f"{where}.steps must be an integer")
     return Episode(name, float(itse), div, steps, peaks["peak_velocity"], peaks["peak_torque"],
-                   float(vmax), over, t, joint, e)
+                   float(vmax), over, t, joint, e, peaks["saturated_share"])
 
 
 def _triple(v, where) -> tuple:

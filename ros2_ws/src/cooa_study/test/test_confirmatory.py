@@ -209,6 +209,10 @@ def test_report_loop_peaks_limit_mass_bounds(report):
     assert row.endswith("| 2.085e-05 | 1.042e-05 | 1.042e-05 |")
     # peaks: median over seeds of joint1 (1 + k, k = 0..9) = 5.5
     assert "5.5 / 2 / 3" in _row(md, "| NN-PIPD | COOA |", "5.5 / 2 / 3")
+    # steps at the torque limit, in %: pid's diverged initial_condition episodes 50 %
+    sat = md[md.index("### steps at the torque limit"):]
+    assert "| 50 / 50 / 50 |" in _row(sat, "| PID (baseline) | COOA |")
+    assert _row(sat, "| NN-PIPD | COOA |").startswith("| NN-PIPD | COOA | 0 / 0 / 0 |")
     # the safety limit: pid's 10 initial_condition episodes per tuner, 0.50 + 0.01 k s, joint3
     assert "20 of 720 episodes (default masses) exceeded max_velocity = 100 rad/s" in md
     assert "| 10 of 10 | 0.500 s / 0.545 s | joint3 x10 | 10 |" in \
