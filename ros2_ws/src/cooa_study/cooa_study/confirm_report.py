@@ -237,22 +237,18 @@ def _by_table(cs: list) -> dict:
     return out
 
 
+def _pairs_text(cs: list, n: Names) -> str:
+    return "; ".join(f"{n.pair(c)} {c.label} ({fmt_ratio(c.shift)})" for c in cs)
+
+
 def answer_orderings(an: cf.Analysis, n: Names) -> list:
-    lines, verdicts = [], []
-    for t in an.protocol.tuners:
-        cs = an.family("orderings", t)
-        verdicts += [c.verdict for c in cs]
-        per = _by_table(cs)
-        parts = [f"Table {o.table}: {ordering_status(per.get(o.table, []))}"
-                 for o in an.protocol.orderings]
-        k = [c.verdict for c in cs]
-        lines.append(f"- Under {n.t(t)}: {k.count(cf.CONFIRMED)} of {len(k)} pairs confirmed, "
-                     f"{k.count(cf.REFUTED)} refuted, {k.count(cf.UNDECIDED)} undecided "
-                     f"({sum(c.equivalent for c in cs)} equivalent within 10 %). "
-                     + "; ".join(parts) + ".")
+    """Q1 by the protocol: per table the verdicts of its claims under COOA (the paper's tuner),
+    and whether CMA-ES gives the same.
+    """
+    verdicts = [c.verdict for t in an.protocol.tuners for c in an.family("orderings", t)]
     if not verdicts:
-        head = "**Not tested**: the file holds no runs for these comparisons."
-    elif all(v == cf.CONFIRMED for v in verdicts):
+        return ["**Not tested**: the file holds no runs for these comparisons.", ""]
+    if all(v == cf.CONFIRMED for v in verdicts):
         head = "**Yes**: every pair of every ordering is confirmed under every tuner."
     elif cf.CONFIRMED not in verdicts:
         head = ("**No**: no pair of the paper's orderings is confirmed" +
@@ -262,6 +258,24 @@ def answer_orderings(an: cf.Analysis, n: Names) -> list:
         head = (f"**Partly**: {verdicts.count(cf.CONFIRMED)} of {len(verdicts)} pair tests are "
                 f"confirmed, {verdicts.count(cf.REFUTED)} refuted (significantly the reverse), "
                 f"{verdicts.count(cf.UNDECIDED)} undecided.")
+    first, *others = an.protocol.tuners
+    lines = []
+    for t in an.protocol.tuners:
+        k = [c.verdict for c in an.family("orderings", t)]
+        lines.append(f"- Under {n.t(t)}: {k.count(cf.CONFIRMED)} of {len(k)} pairs confirmed, "
+                     f"{k.count(cf.REFUTED)} refuted, {k.count(cf.UNDECIDED)} undecided "
+                     f"({sum(c.equivalent for c in an.family('orderings', t))} equivalent "
+                     "within 10 %).")
+    for o in an.protocol.orderings:
+        per = {t: _by_table(an.family("orderings", t)).get(o.table, [])
+               for t in an.protocol.tuners}
+        txt = (f"- **Table {o.table}** ({' < '.join(n.c(c) for c in o.order)}): under "
+               f"{n.t(first)} {ordering_status(per[first])}: {_pairs_text(per[first], n)}.")
+        for t in others:
+            same = [c.verdict for c in per[t]] == [c.verdict for c in per[first]]
+            txt += (f" {n.t(t)} gives the same verdicts." if same else
+                    f" {n.t(t)} differs: {ordering_status(per[t])}: {_pairs_text(per[t], n)}.")
+        lines.append(txt)
     return [head, ""] + lines
 
 
@@ -274,44 +288,69 @@ def _tally(cs: list, nn: str) -> tuple:
             len(mine))
 
 
+def primary_vs_pid(an: cf.Analysis, nn: str) -> tuple:
+    """Q2's primary answer for one NN controller by the protocol's rule: *beats the PID* when
+    every tuner says "NN better" on the training cost, *loses* when every tuner says "PID better",
+    otherwise it depends on the tuner. Returns (answer, {tuner: Comparison or None}).
+    """
+    cs = {t: next((c for c in an.family("vs_pid_training", t) if c.a == nn), None)
+          for t in an.protocol.tuners}
+    got = [c.verdict if c else None for c in cs.values()]
+    if None in got:
+        return "not tested (runs missing)", cs
+    if all(v == f"{nn} better" for v in got):
+        return "beats the PID", cs
+    if all(v == f"{cf.BASELINE} better" for v in got):
+        return "loses to the PID", cs
+    if all(v == cf.UNDECIDED for v in got):
+        return "undecided under every tuner", cs
+    return "depends on the tuner", cs
+
+
 def answer_vs_pid(an: cf.Analysis, n: Names) -> list:
-    fams = (("vs_pid_training", "training"), ("vs_pid_robustness", "robustness (Tables 5-8)"),
-            ("vs_pid_loop", "real loop"))
+    fams = (("vs_pid_robustness", "robustness (Tables 5-8)"), ("vs_pid_loop", "real loop"))
     lines = []
     for nn in an.protocol.nn_controllers:
-        total_w = total_l = total = 0
+        answer, cs = primary_vs_pid(an, nn)
+        prim = "; ".join(f"{n.t(t)} {n.verdict(c)} ({effect(c)})" for t, c in cs.items() if c)
         parts = []
         for t in an.protocol.tuners:
             seg = []
             for fam, what in fams:
                 w, lose, u, e, k = _tally(an.family(fam, t), nn)
-                total_w, total_l, total = total_w + w, total_l + lose, total + k
                 seg.append(f"{what}: better on {w}, worse on {lose}, undecided on {u} of {k}"
                            + (f" ({e} equivalent within 10 %)" if e else ""))
             parts.append(f"under {n.t(t)} " + "; ".join(seg))
-        if total and total_w == total:
-            head = "yes, on every endpoint under every tuner"
-        elif total_w == 0:
-            head = "no: better than the PID on no endpoint" + \
-                   (f", worse on {total_l} of {total}" if total_l else "")
-        else:
-            head = f"on some endpoints only ({total_w} of {total} better, {total_l} worse)"
-        lines.append(f"- **{n.c(nn)}**: {head}. In detail, " + " | ".join(parts) + ".")
+        lines.append(f"- **{n.c(nn)}: {answer}** on the training cost (primary): {prim}. "
+                     "Secondary endpoints, " + " | ".join(parts) + ".")
     return lines
+
+
+def answer_tuners(an: cf.Analysis, n: Names) -> list:
+    cs = an.family("tuner")
+    if not cs:
+        return ["- Not tested (runs missing)."]
+    return [f"- {n.c(c.context)}: {n.verdict(c)} ({effect(c)})" for c in cs]
 
 
 def answers_section(an: cf.Analysis, n: Names, out) -> list:
     L = ["## The answers", "",
-         "Computed from the verdicts below (Holm within each family, alpha = "
-         f"{an.protocol.alpha:g}; a difference is *decided* when its Holm p is below alpha; "
-         "'equivalent' = the whole 95 % interval of the ratio inside "
-         f"[1/{an.protocol.equivalence_ratio:g}, {an.protocol.equivalence_ratio:g}]).", "",
-         "### Do the paper's orderings hold?", ""]
+         "By the protocol's answer rules (section 3), from the verdicts below (Holm within each "
+         f"family, alpha = {an.protocol.alpha:g}; a difference is *decided* when its Holm p is "
+         "below alpha; 'equivalent' = the whole 95 % interval of the ratio inside "
+         f"[1/{an.protocol.equivalence_ratio:g}, {an.protocol.equivalence_ratio:g}]; a ratio is "
+         "A/B with its 95 % interval).", "",
+         "### Q1. Do the paper's orderings hold?", ""]
     L += answer_orderings(an, n)
-    L += ["", "### Does each NN-enhanced PID beat a tuned PID on this loop?", "",
-          "Each NN controller against the PID tuned by the same tuner, on the training cost, the "
-          "four robustness scenarios and the three real-loop scenarios:", ""]
+    L += ["", "### Q2. Does each NN-enhanced PID beat a tuned PID on this loop?", "",
+          "Each NN controller against the PID tuned by the same tuner. Primary: the training "
+          "cost, *beats the PID* only when both tuners say so, *loses* when both say the PID is "
+          "better; secondary: the four robustness and the three real-loop scenarios. Ratios are "
+          "NN/PID.", ""]
     L += answer_vs_pid(an, n)
+    L += ["", "### Q3. The tuner: COOA against CMA-ES per controller (training cost)", "",
+          "Ratios are COOA/CMA-ES (below 1: COOA's runs lower).", ""]
+    L += answer_tuners(an, n)
     return L + [""]
 
 

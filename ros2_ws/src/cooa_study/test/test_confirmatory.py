@@ -170,7 +170,20 @@ def test_report_numbers(report):
     # undecided, CMA-ES 7 / 4 / 4)
     assert "**Partly**: 17 of 30 pair tests are confirmed, 5 refuted" in md
     assert "Under COOA: 10 of 15 pairs confirmed, 1 refuted, 4 undecided" in md
-    assert "Table 3-4: contradicted (3 of 3 pairs refuted, 0 confirmed)" in md
+    t34 = next(line for line in md.splitlines() if line.startswith("- **Table 3-4**"))
+    assert "under COOA holds (every pair confirmed)" in t34
+    assert "CMA-ES differs: contradicted (3 of 3 pairs refuted, 0 confirmed)" in t34
+    assert "CMA-ES gives the same verdicts." in next(
+        line for line in md.splitlines() if line.startswith("- **Table 7**"))
+    # Q2 by the protocol's rule: nn_pipd's training cost is level under COOA and worse under
+    # CMA-ES (depends on the tuner); nn_pid and elnn_pid are worse under both (lose)
+    assert "- **NN-PIPD: depends on the tuner** on the training cost (primary): COOA " \
+        "undecided; equivalent within 10 %" in md
+    assert "- **NN+PID: loses to the PID** on the training cost" in md
+    assert "- **ELNN-PID: loses to the PID** on the training cost" in md
+    # Q3: the tuner family, COOA/CMA-ES
+    assert "- NN-PIPD: COOA better (p = 1.08e-05, Holm p = 4.33e-05, ratio x0.25 " \
+        "[0.243, 0.257])" in md
     # a table row: medians, p, Holm p = 15 x 2/C(20, 10), shift log10(1/2) +- 0.012, ratio
     row = _row(md, "| COOA | NN-PIPD < NN+PID |", "1.042e-05 [1.000e-05, 1.086e-05]")
     assert "| 1.08e-05 | 1.62e-04 | -0.301 [-0.313, -0.289] | x0.5 [0.486, 0.514] | confirmed |" \
@@ -236,6 +249,26 @@ def test_report_median_runs(report):
     assert _row(report, "| NN-PIPD | CMA-ES | default | 105 |").endswith(
         "| 5 (train_ic1) | none | none |")
     assert "| ELNN-PID | COOA | 1kg | 203 |" in report
+
+
+def test_q2_beats_the_pid_only_under_both_tuners(tmp_path, doc):
+    from cooa_study.confirm_report import primary_vs_pid
+    d = json.loads(json.dumps(doc))
+    for r in d["runs"]:
+        if r["controller"] == "nn_pid" and r["arm"] == "default":
+            r["training_cost"] /= 10          # 2e-6: below the PID's 1e-5 (COOA), 5e-6 (CMA-ES)
+    f = tmp_path / "results.json"
+    f.write_text(json.dumps(d))
+    protocol = cf.load_protocol()
+    res = cf.load_confirmatory(f, protocol)
+    assert primary_vs_pid(cf.analyze(res, protocol), "nn_pid")[0] == "beats the PID"
+    # one tuner short of it: with CMA-ES's runs back at 2e-5 it depends on the tuner
+    for r in d["runs"]:
+        if r["controller"] == "nn_pid" and r["tuner"] == "cmaes" and r["arm"] == "default":
+            r["training_cost"] *= 10
+    f.write_text(json.dumps(d))
+    res = cf.load_confirmatory(f, protocol)
+    assert primary_vs_pid(cf.analyze(res, protocol), "nn_pid")[0] == "depends on the tuner"
 
 
 def test_missing_runs_and_changed_protocol(tmp_path, doc):
