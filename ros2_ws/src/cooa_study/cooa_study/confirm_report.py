@@ -245,7 +245,8 @@ def answer_orderings(an: cf.Analysis, n: Names) -> list:
     """Q1 by the protocol: per table the verdicts of its claims under COOA (the paper's tuner),
     and whether CMA-ES gives the same.
     """
-    verdicts = [c.verdict for t in an.protocol.tuners for c in an.family("orderings", t)]
+    fams = {t: an.family("orderings", t) for t in an.protocol.tuners}
+    verdicts = [c.verdict for cs in fams.values() for c in cs]
     if not verdicts:
         return ["**Not tested**: the file holds no runs for these comparisons.", ""]
     if all(v == cf.CONFIRMED for v in verdicts):
@@ -260,15 +261,14 @@ def answer_orderings(an: cf.Analysis, n: Names) -> list:
                 f"{verdicts.count(cf.UNDECIDED)} undecided.")
     first, *others = an.protocol.tuners
     lines = []
-    for t in an.protocol.tuners:
-        k = [c.verdict for c in an.family("orderings", t)]
+    for t, cs in fams.items():
+        k = [c.verdict for c in cs]
         lines.append(f"- Under {n.t(t)}: {k.count(cf.CONFIRMED)} of {len(k)} pairs confirmed, "
                      f"{k.count(cf.REFUTED)} refuted, {k.count(cf.UNDECIDED)} undecided "
-                     f"({sum(c.equivalent for c in an.family('orderings', t))} equivalent "
-                     "within 10 %).")
+                     f"({sum(c.equivalent for c in cs)} equivalent within 10 %).")
+    tables = {t: _by_table(cs) for t, cs in fams.items()}
     for o in an.protocol.orderings:
-        per = {t: _by_table(an.family("orderings", t)).get(o.table, [])
-               for t in an.protocol.tuners}
+        per = {t: tables[t].get(o.table, []) for t in fams}
         txt = (f"- **Table {o.table}** ({' < '.join(n.c(c) for c in o.order)}): under "
                f"{n.t(first)} {ordering_status(per[first])}: {_pairs_text(per[first], n)}.")
         for t in others:
