@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib.machinery
 import importlib.util
+import json
 from pathlib import Path
 
 import pytest
@@ -98,6 +99,39 @@ def test_bad_input_is_refused_naming_it(tool, tmp_path, capsys):
     bad.write_text("defaults: {}\n")
     assert tool.main(["--gains", str(GAINS), "--protocol", str(bad)]) == 2
     assert "no defaults.realtime" in capsys.readouterr().err
-    partial = ROOT / "docs/study/robust/results.json"
+    # a results file with runs missing (the committed one, cut to its first 3 runs)
+    doc = json.loads((ROOT / "docs/study/robust/results.json").read_text())
+    doc["runs"] = doc["runs"][:3]
+    partial = tmp_path / "results.json"
+    partial.write_text(json.dumps(doc))
     assert tool.main(["--from-study", str(partial)]) == 2
-    assert "partial" in capsys.readouterr().err
+    assert "partial (3 of 80 runs" in capsys.readouterr().err
+
+
+def test_a_studys_acceptance_is_recorded_beside_its_results(tool, tmp_path):
+    results = tmp_path / "study" / "results.json"
+    assert tool.default_output(Path("g/nn_pid_robust_seed405.yaml"), results) == (
+        tmp_path / "study" / "acceptance" / "nn_pid_robust_seed405.jsonl")
+    assert tool.default_output(GAINS, None) == ROOT / "runs" / "accept" / "pid.jsonl"
+
+
+def test_an_installed_default_is_the_run_bit_for_bit_and_kept_by_reproduce(tool, monkeypatch,
+                                                                           tmp_path):
+    from cooa_study.reproduce import is_realtime_default
+    from nn_pid_controller.gains import load_gains
+
+    run = ROOT / "docs/study/robust/gains/nn_pid_robust_seed401.yaml"
+    monkeypatch.setattr(tool, "TUNED", tmp_path)
+    record = ROOT / "docs/study/robust/acceptance/nn_pid_robust_seed401.jsonl"
+    dest = tool.install(run, "nn_pid", record)
+    assert dest == tmp_path / "nn_pid.yaml"
+    got, want = load_gains(dest), load_gains(run)
+    assert got.vector.tobytes() == want.vector.tobytes()
+    assert got.derivative_start == want.derivative_start
+    header = got.metadata["header"]
+    assert header["seed"] == 401 and header["objective"] == "robust"     # the run's own header
+    assert header["study_run"] == "docs/study/robust/gains/nn_pid_robust_seed401.yaml"
+    assert header["realtime_acceptance"].endswith("acceptance/nn_pid_robust_seed401.jsonl")
+    assert is_realtime_default(dest)           # reproduce does not install a median over it
+    with pytest.raises(tool.InputError, match="gains of 'nn_pid', not 'pid'"):
+        tool.install(run, "pid", record)

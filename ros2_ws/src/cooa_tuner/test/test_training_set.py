@@ -6,6 +6,7 @@ smoothly above it) and computed the same by the engine, the episode server's eva
 """
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -315,15 +316,13 @@ def test_the_episode_server_computes_the_robust_cost_the_tuner_asks_for():
 def test_evaluate_reports_the_penalty_and_adds_it_with_its_weight(tmp_path):
     from cooa_tuner.evaluate import evaluate_engine
 
-    gains = str(tmp_path / "nn_pipd.yaml")
-    from importlib import resources
-
-    (tmp_path / "nn_pipd.yaml").write_text(resources.files("cooa_tuner").joinpath(
-        "config/tuned/nn_pipd.yaml").read_text())
+    # the paper-objective NN-PIPD of the reproduction (the exploratory study's median seed, kept
+    # in docs/study) crosses the limit from the changed start
+    gains = str(Path(__file__).resolve().parents[4] / "docs/study/gains/nn_pipd_seed4.yaml")
     _, plain = evaluate_engine(gains, ["initial_condition", "train_ic1"])
     _, weighted = evaluate_engine(gains, ["initial_condition", "train_ic1"],
                                   velocity_penalty=2.0)
-    over = plain["initial_condition"]       # the shipped NN-PIPD crosses the limit there
+    over = plain["initial_condition"]
     assert over["over_limit"] and over["limit_penalty"] > 1.0
     assert weighted["initial_condition"]["cost"] == pytest.approx(
         over["cost"] + 2.0 * over["limit_penalty"], rel=1e-12)
