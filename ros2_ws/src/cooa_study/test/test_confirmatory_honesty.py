@@ -12,64 +12,37 @@ by 1e-8.
 """
 from __future__ import annotations
 
+import importlib.util
 import json
-import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from cooa_study.confirmatory import DEFAULT_ARM, load_confirmatory, load_protocol
 
-ROOT = Path(__file__).resolve().parents[4]
+
+def _load_kit():
+    spec = importlib.util.spec_from_file_location("honesty_kit",
+                                                  Path(__file__).with_name("honesty_kit.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+kit = _load_kit()
+ROOT, median_runs = kit.ROOT, kit.median_runs
 COMMITTED = ROOT / "docs" / "study" / "confirmatory" / "results.json"
-RTOL = 1e-9
 #: The controller's step rule the confirmatory study ran (nn_pid_controller.core.StepClock): its
 #: loop scenarios (loop_jitter's stamps) were evaluated with the stamp-derived step.
 STUDY_STEP_CLOCK = "stamps"
 
 
-def median_runs(res) -> list:
-    """One run per (controller, tuner, arm): the median training cost (the lower middle one)."""
-    groups = sorted({(r.controller, r.tuner, r.arm) for r in res.runs})
-    return [res.median_run(*g) for g in groups]
-
-
 def mismatches(res, runs, protocol) -> list:
-    """Re-evaluate ``runs`` of ``res``; the differences as messages (empty: honest)."""
-    from cooa_tuner.evaluate import evaluate_engine
-    from nn_pid_controller.gains import load_gains
+    """Re-evaluate ``runs`` of ``res`` as the confirmatory study evaluated them."""
+    def arm_file(r):
+        return str(ROOT / protocol.mass_set.arm_params_file) if r.arm != DEFAULT_ARM else ""
 
-    bad = []
-    for r in runs:
-        gains = ROOT / r.gains_file
-        if not gains.is_file():
-            bad.append(f"{r.key}: gains file {r.gains_file!r} is absent")
-            continue
-        if not np.array_equal(load_gains(gains).vector, np.asarray(r.x, dtype=float)):
-            bad.append(f"{r.key}: {r.gains_file} is not the run's x")
-            continue
-        arm = str(ROOT / protocol.mass_set.arm_params_file) if r.arm != DEFAULT_ARM else ""
-        _, episodes = evaluate_engine(str(gains), list(r.episodes), arm,
-                                      step_clock=STUDY_STEP_CLOCK)
-        for name, want in r.episodes.items():
-            got = episodes[name]
-            if got["diverged"] != want.diverged:
-                bad.append(f"{r.key} {name}: diverged {got['diverged']} by the engine, "
-                           f"{want.diverged} stored")
-                continue
-            if not (abs(got["itse"] - want.itse) <= RTOL * abs(want.itse)) and not (
-                    math.isnan(want.itse) and math.isnan(got["itse"])):
-                bad.append(f"{r.key} {name}: ITSE {got['itse']!r} by the engine, {want.itse!r} "
-                           f"stored")
-            if (got["over_limit"], got["limit_joint"]) != (want.over_limit, want.limit_joint):
-                bad.append(f"{r.key} {name}: limit report {got['over_limit']}/"
-                           f"{got['limit_joint']} by the engine, {want.over_limit}/"
-                           f"{want.limit_joint} stored")
-            if not np.allclose(got["peak_velocity"], want.peak_velocity, rtol=RTOL, atol=0):
-                bad.append(f"{r.key} {name}: peak velocity {got['peak_velocity']} by the engine, "
-                           f"{list(want.peak_velocity)} stored")
-    return bad
+    return kit.mismatches(runs, STUDY_STEP_CLOCK, arm_file)
 
 
 @pytest.fixture(scope="module")
