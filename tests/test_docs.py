@@ -28,7 +28,7 @@ BENCHMARKS = DOCS / "benchmarks"
 GENERATED = {"docs/report.md", "docs/study/confirmatory/report.md", "docs/study/rules.md",
              "docs/study/robust/report.md"}
 #: generated pages whose study has not finished: allowed to be absent
-PENDING = {"docs/study/robust/report.md"}
+PENDING: set = set()
 #: the committed preregistration: byte-frozen
 FROZEN = {"docs/study/protocol.md", "docs/study/robust/protocol.md"}
 #: dated records and study logs (Markdown ones; the records in docs/benchmarks are text files)
